@@ -46,6 +46,7 @@ fn bench_sampler(c: &mut Criterion) {
                 origin: Vec3::ZERO,
                 direction: cell.direction,
                 normal: Vec3::Z,
+                geometric_normal: Vec3::Z,
                 diffuse_only: true,
                 seed: 0,
             });

@@ -328,12 +328,9 @@ fn indirect_irradiance(
 /// R' = Rmin > R and its gradient scaled by R/R'. They lie within a few Rmin of a corner.
 fn corner_zone(scene: &Scene, camera: &Camera) -> Vec<bool> {
     let distance = |ray: &SampleRay| {
-        let origin = ray.origin + ray.normal * scene.offset.epsilon(ray.origin);
+        let origin = ray.origin + ray.geometric_normal * scene.offset.epsilon(ray.origin);
         let hit = scene.intersect(&Ray::new(origin, ray.direction, 0.0));
-        SampleResult {
-            radiance: Vec3::ZERO,
-            distance: hit.map_or(f32::INFINITY, |h| h.t),
-        }
+        SampleResult::hit(hit.map_or(f32::INFINITY, |h| h.t), Vec3::ZERO)
     };
     let params = StratifiedParams {
         polar_cells: 8,

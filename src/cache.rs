@@ -446,6 +446,9 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         point: &QueryPoint,
         estimate: &HemisphereEstimate,
     ) -> Result<Record, CacheError> {
+        if estimate.contact_resampled {
+            self.stats.add(Counter::ContactResamples, 1);
+        }
         match prepare_record(point, estimate, &self.config.spacing, self.scene_size) {
             Ok((record, sanitised)) => {
                 if sanitised.any() {

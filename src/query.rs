@@ -17,8 +17,20 @@ pub trait CacheQuery {
     /// World-space position of the shading point.
     fn position(&self) -> Vec3;
     /// Surface normal (need not be unit length; the cache normalises it). Use the shading
-    /// normal facing the incoming ray.
+    /// normal (interpolated vertex normals, bump mapping) facing the incoming ray: records
+    /// sample the hemisphere around it and the weights compare it.
     fn normal(&self) -> Vec3;
+    /// The geometric (true face) normal, if it differs from [`normal`](Self::normal), on
+    /// either side (the cache orients it to the shading normal).
+    ///
+    /// Give it for meshes with vertex normals: hemisphere directions below the geometric
+    /// surface then carry no light (as in a path tracer, which cannot continue a diffuse
+    /// reflection into the surface) and are not traced, and rays start off the geometric
+    /// plane ([`SampleRay::geometric_normal`](crate::SampleRay::geometric_normal)). Without
+    /// it, the two normals are taken to be equal.
+    fn geometric_normal(&self) -> Option<Vec3> {
+        None
+    }
     /// World-space size of one pixel's footprint at this point, if known
     /// (e.g. from ray differentials, or distance × pixel angle for a pinhole camera).
     fn projected_pixel_size(&self) -> Option<f32> {
@@ -46,8 +58,11 @@ pub trait CacheQuery {
 pub struct QueryPoint {
     /// World-space position.
     pub position: Vec3,
-    /// Unit normal.
+    /// Unit normal (the shading normal).
     pub normal: Vec3,
+    /// Unit geometric normal on the side of `normal`, when the renderer gives one
+    /// ([`CacheQuery::geometric_normal`]).
+    pub geometric_normal: Option<Vec3>,
     /// Projected pixel size, positive and finite when present.
     pub projected_pixel_size: Option<f32>,
     /// Image pixel.
@@ -65,11 +80,25 @@ impl QueryPoint {
         Self {
             position,
             normal: normal.normalize_or_zero(),
+            geometric_normal: None,
             projected_pixel_size: None,
             pixel: None,
             shader_id: None,
             time: None,
         }
+    }
+
+    /// The same query with a geometric normal ([`CacheQuery::geometric_normal`]), turned to
+    /// the side of the shading normal; a zero or non-finite one is ignored.
+    #[must_use]
+    pub fn with_geometric_normal(mut self, geometric_normal: Vec3) -> Self {
+        self.geometric_normal = oriented_geometric_normal(geometric_normal, self.normal);
+        self
+    }
+
+    /// The geometric normal, or the shading normal where none was given.
+    pub fn surface_normal(&self) -> Vec3 {
+        self.geometric_normal.unwrap_or(self.normal)
     }
 
     /// The same query with a projected pixel size.
@@ -100,10 +129,12 @@ impl QueryPoint {
     ///
     /// # Errors
     /// * [`QueryError::NonFinitePosition`] if a coordinate is NaN or infinite;
-    /// * [`QueryError::DegenerateNormal`] if the normal is zero, tiny or not finite.
+    /// * [`QueryError::DegenerateNormal`] if the normal is zero or not finite.
     ///
     /// # Sanitisation
-    /// The normal is normalised. A projected pixel size that is not positive and finite, and
+    /// The normals are normalised and the geometric normal turned to the shading normal's
+    /// side; a geometric normal that is zero, not finite or perpendicular to the shading
+    /// normal is dropped (the shading normal stands in for it). A projected pixel size that is not positive and finite, and
     /// a time that is not finite, are dropped (treated as unknown).
     pub fn from_query<Q: CacheQuery + ?Sized>(query: &Q) -> Result<Self, QueryError> {
         let position = query.position();
@@ -114,6 +145,9 @@ impl QueryPoint {
         Ok(Self {
             position,
             normal,
+            geometric_normal: query
+                .geometric_normal()
+                .and_then(|g| oriented_geometric_normal(g, normal)),
             projected_pixel_size: query
                 .projected_pixel_size()
                 .filter(|s| s.is_finite() && *s > 0.0),
@@ -137,12 +171,26 @@ pub(crate) fn unit_normal(n: Vec3) -> Option<Vec3> {
     Some((n / largest).normalize())
 }
 
+/// `geometric` as a unit vector on the side of the unit `shading` normal; `None` if it is
+/// degenerate or perpendicular to it.
+fn oriented_geometric_normal(geometric: Vec3, shading: Vec3) -> Option<Vec3> {
+    let g = unit_normal(geometric)?;
+    let side = g.dot(shading);
+    if side.is_nan() || side == 0.0 {
+        return None;
+    }
+    Some(if side < 0.0 { -g } else { g })
+}
+
 impl CacheQuery for QueryPoint {
     fn position(&self) -> Vec3 {
         self.position
     }
     fn normal(&self) -> Vec3 {
         self.normal
+    }
+    fn geometric_normal(&self) -> Option<Vec3> {
+        self.geometric_normal
     }
     fn projected_pixel_size(&self) -> Option<f32> {
         self.projected_pixel_size

@@ -31,6 +31,9 @@ pub struct CacheStats {
     /// Samples of a wave ([`crate::IrradianceCache::fill_wave`]) not inserted because records
     /// inserted earlier in the same wave already covered them.
     pub redundant_samples: u64,
+    /// Estimates whose point touched another surface (a concave edge, a crack) and were
+    /// sampled again from beside it ([`crate::HemisphereEstimate::contact_resampled`]).
+    pub contact_resamples: u64,
 }
 
 impl CacheStats {
@@ -56,9 +59,10 @@ pub(crate) enum Counter {
     NeighborClamps,
     Reclamps,
     RedundantSamples,
+    ContactResamples,
 }
 
-const COUNTERS: usize = 9;
+const COUNTERS: usize = 10;
 
 #[repr(align(128))]
 #[derive(Default)]
@@ -106,6 +110,7 @@ impl StatsCounters {
             neighbor_clamps: self.total(Counter::NeighborClamps),
             reclamps: self.total(Counter::Reclamps),
             redundant_samples: self.total(Counter::RedundantSamples),
+            contact_resamples: self.total(Counter::ContactResamples),
         }
     }
 

@@ -226,6 +226,7 @@ fn any_estimate() -> impl Strategy<Value = HemisphereEstimate> {
             minimum_distance: m,
             ray_count: 1,
             invalid_samples: 0,
+            contact_resampled: false,
             hessian: None,
         })
 }

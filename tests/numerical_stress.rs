@@ -185,6 +185,7 @@ impl<C: RayCaster> HemisphereSampler for PixelSeeded<C> {
                 origin: point.position,
                 direction: cell.direction,
                 normal: point.normal,
+                geometric_normal: point.normal,
                 diffuse_only: true,
                 seed: mix64(seed ^ i as u64),
             });

@@ -354,7 +354,7 @@ proptest! {
         let caster = |r: &SampleRay| {
             let i = (r.seed % table.len() as u64) as usize;
             let (l, d) = table[i];
-            SampleResult { radiance: Vec3::new(l, l * 0.5, 1.0), distance: d }
+            SampleResult::hit(d, Vec3::new(l, l * 0.5, 1.0))
         };
         let e = sample(caster, QueryPoint::new(Vec3::ONE, normal), m, n, 0);
         prop_assert!(e.irradiance.is_finite() && e.irradiance.min_element() >= 0.0, "{e:?}");

@@ -679,7 +679,8 @@ fn summarize(
         let _ = writeln!(
             s,
             "{name}: {} lookups, {} hits ({:.1}%), {} misses, {} inserts, {} sampled only, \
-             {} redundant samples, {} neighbor clamps, {} reclamps, {} rejected, {} sanitised",
+             {} redundant samples, {} neighbor clamps, {} reclamps, {} rejected, {} sanitised, \
+             {} contact resamples",
             st.lookups,
             st.hits,
             100.0 * st.hit_rate(),
@@ -690,7 +691,8 @@ fn summarize(
             st.neighbor_clamps,
             st.reclamps,
             st.rejected_estimates,
-            st.sanitised_estimates
+            st.sanitised_estimates,
+            st.contact_resamples
         );
     };
     if let Some(st) = &output.first_pass_stats {
@@ -783,14 +785,12 @@ fn write_outputs(
             ));
         }
         let line = format!(
-            "vs reference {}: relative RMSE full {:.4}, indirect {:.4} (mean full {:.4} / ref {:.4}, indirect {:.4} / ref {:.4})\n",
+            "vs reference {}: relative RMSE full {:.4}, indirect {:.4}; mean / reference: full {:.4}, indirect {:.4}\n",
             reference.display(),
             output.image.relative_rmse(&full),
             output.indirect.relative_rmse(&indirect),
-            output.image.mean(),
-            full.mean(),
-            output.indirect.mean(),
-            indirect.mean()
+            output.image.mean() / full.mean(),
+            output.indirect.mean() / indirect.mean(),
         );
         print!("{line}");
         report.push_str(&line);

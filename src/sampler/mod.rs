@@ -36,10 +36,14 @@ pub struct HemisphereEstimate {
     /// Shortest ray length (rays near the tangent plane excluded), `f32::INFINITY` when every
     /// ray escaped.
     pub minimum_distance: f32,
-    /// Number of rays cast.
+    /// Number of rays cast (of the final hemisphere, without those below the geometric
+    /// surface).
     pub ray_count: u32,
     /// Rays whose radiance or distance had to be sanitised (NaN, infinite or negative).
     pub invalid_samples: u32,
+    /// The point touched another surface and the hemisphere was sampled again from beside
+    /// it ([`StratifiedParams::contact_pixels`](stratified::StratifiedParams::contact_pixels)).
+    pub contact_resampled: bool,
     /// The tangent-plane Hessian of the relative irradiance, for Hessian-based error control
     /// ([`hessian`]); `None` when the sampler does not compute it. When present,
     /// `translational_gradient` is the occlusion-aware gradient computed with it.
@@ -57,6 +61,7 @@ impl HemisphereEstimate {
             minimum_distance: distance,
             ray_count: 0,
             invalid_samples: 0,
+            contact_resampled: false,
             hessian: None,
         }
     }

@@ -46,12 +46,16 @@ use crate::query::QueryPoint;
 /// A ray the hemisphere sampler asks the renderer to trace.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SampleRay {
-    /// The shading point (the caster must avoid hitting the surface it starts on).
+    /// The shading point, on the surface (see [`RayCaster`] for where the ray starts).
     pub origin: Vec3,
-    /// Unit direction, in the hemisphere of `normal`.
+    /// Unit direction, in the hemisphere of `normal` and above the geometric surface
+    /// (`direction · geometric_normal > 0`).
     pub direction: Vec3,
-    /// Unit normal of the surface at the origin.
+    /// Unit shading normal at the origin (the query's normal).
     pub normal: Vec3,
+    /// Unit geometric normal at the origin, on the side of `normal` (equal to it when the
+    /// query gave none): offset the ray's start along this one.
+    pub geometric_normal: Vec3,
     /// Shade what the ray hits as diffuse only (the class: glossy terms in indirect
     /// sampling make noisy estimates and wrong gradients). The renderer should honour it.
     pub diffuse_only: bool,
@@ -67,24 +71,51 @@ pub struct SampleResult {
     pub radiance: Vec3,
     /// Distance to the hit, `f32::INFINITY` if the ray escaped.
     pub distance: f32,
+    /// The ray hit the back of a surface (the side its normal points away from). Close to
+    /// the origin, that means the shading point lies just behind that surface, as at a
+    /// concave edge whose rounding put the point inside the neighbouring wall.
+    pub back_face: bool,
 }
 
 impl SampleResult {
-    /// A ray that hit something at `distance`.
+    /// A ray that hit the front of a surface at `distance`.
     pub fn hit(distance: f32, radiance: Vec3) -> Self {
-        Self { radiance, distance }
+        Self {
+            radiance,
+            distance,
+            back_face: false,
+        }
+    }
+
+    /// A ray that hit the back of a surface at `distance`.
+    pub fn hit_back_face(distance: f32, radiance: Vec3) -> Self {
+        Self {
+            back_face: true,
+            ..Self::hit(distance, radiance)
+        }
     }
 
     /// A ray that left the scene, seeing `radiance` (the environment).
     pub fn escaped(radiance: Vec3) -> Self {
-        Self {
-            radiance,
-            distance: f32::INFINITY,
-        }
+        Self::hit(f32::INFINITY, radiance)
     }
 }
 
 /// The renderer's side of hemisphere sampling: trace one ray.
+///
+/// # Contract
+/// * **Start** the ray a small distance off the surface along
+///   [`SampleRay::geometric_normal`] (never along the shading normal: at a concave edge or on
+///   a curved mesh that can put the start inside the neighbouring surface), and report every
+///   hit beyond that start, however close: a record at a concave edge must see the wall
+///   beside it, at distance ≈ 0, not slip under it.
+/// * **Radiance**: what arrives along the ray from the surface it hits, *without* emitted
+///   light the renderer already counts as direct lighting at the shading point.
+/// * **Distance**: to the hit, `f32::INFINITY` for a ray that leaves the scene. Distances
+///   are what the record's radius is made of; a ray that hits at distance 0 makes a record
+///   of the minimum radius. The sampler treats hits closer than its contact distance as a
+///   sign that the shading point sits on another surface (a concave edge or a crack) and
+///   samples again from a point moved off it (see [`StratifiedParams::contact_distance`]).
 ///
 /// Implemented for closures `Fn(&SampleRay) -> SampleResult`; a renderer whose scene type
 /// implements it can hand the sampler a closure `|ray| scene.trace(ray)` to lend it by
@@ -122,6 +153,18 @@ pub struct StratifiedParams {
     /// estimate's translational gradient is then the occlusion-aware one. Default off (it
     /// costs about as much as the Ward–Heckbert sums again, but no rays).
     pub hessian: bool,
+    /// Hits closer than this many projected pixels mark a shading point that lies on another
+    /// surface: a concave edge, a crack, a T-junction. Such a point's rays can start inside
+    /// or slip under the neighbouring surface and see light that is not there (a bright,
+    /// zero-radius outlier). The sampler then traces the hemisphere again from the point
+    /// moved ten times this distance along the tangent plane away from the close hits — half
+    /// a pixel at the default 0.05, inside the pixel the sample stands for — and reports
+    /// [`HemisphereEstimate::contact_resampled`]. Used for queries with a pixel size; 0
+    /// disables it.
+    pub contact_pixels: f32,
+    /// The same threshold in world units, for queries without a pixel size. Default 0 (off:
+    /// the sampler knows no length scale of the scene).
+    pub contact_distance: f32,
 }
 
 impl Default for StratifiedParams {
@@ -133,6 +176,8 @@ impl Default for StratifiedParams {
             diffuse_only: true,
             grazing_angle: 10.0_f32.to_radians(),
             hessian: false,
+            contact_pixels: 0.05,
+            contact_distance: 0.0,
         }
     }
 }
@@ -144,10 +189,15 @@ pub struct HemisphereCell {
     pub direction: Vec3,
     /// Cosine of the direction's angle to the normal.
     pub cos_theta: f32,
+    /// The direction points below the geometric surface (shading normals only): no ray is
+    /// traced, the cell carries no light and no distance, and its walls no gradient.
+    pub below_surface: bool,
     /// Incoming radiance (set by whoever traces the ray).
     pub radiance: Vec3,
     /// Hit distance, `f32::INFINITY` for an escaped ray.
     pub distance: f32,
+    /// The ray hit the back of a surface ([`SampleResult::back_face`]).
+    pub back_face: bool,
 }
 
 /// Per-band constants of the grid (sin θ, cos θ at the walls and the centre).
@@ -228,8 +278,10 @@ impl HemisphereGrid {
         let empty = HemisphereCell {
             direction: Vec3::Z,
             cos_theta: 1.0,
+            below_surface: false,
             radiance: Vec3::ZERO,
             distance: f32::INFINITY,
+            back_face: false,
         };
         Self {
             polar: m,
@@ -283,8 +335,10 @@ impl HemisphereGrid {
     }
 
     /// Sets one jittered direction per cell above `point` and resets the results (radiance
-    /// 0, escaped).
+    /// 0, escaped). Cells whose direction is not above the point's geometric normal are
+    /// marked [`below_surface`](HemisphereCell::below_surface).
     pub fn jitter(&mut self, point: &QueryPoint, rng: &mut Pcg32) {
+        let geometric_normal = point.surface_normal();
         let (tangent, bitangent) = tangent_frame(point.normal);
         self.origin = point.position;
         self.normal = point.normal;
@@ -304,11 +358,40 @@ impl HemisphereGrid {
                 self.cells[(j * self.azimuthal + k) as usize] = HemisphereCell {
                     direction,
                     cos_theta,
+                    below_surface: direction.dot(geometric_normal) <= 0.0,
                     radiance: Vec3::ZERO,
                     distance: f32::INFINITY,
+                    back_face: false,
                 };
             }
         }
+    }
+
+    /// The unit tangent direction that moves the point off the surface its rays touch: away
+    /// from the closest hit if it is a front face closer than `contact`, towards it if it is a
+    /// back face (the point is behind that surface). `None` without such a hit, or if it lies
+    /// straight along the normal.
+    ///
+    /// The closest hit, not an average: beside a wall, the rays that touch it run almost
+    /// parallel to it, their azimuths spread over a half-circle and a mean mostly cancels;
+    /// the closest one leaves the wall most steeply.
+    pub fn away_from_contacts(&self, contact: f32) -> Option<Vec3> {
+        // NaN distances are sanitised to escaped in `estimate`; `total_cmp` puts them last.
+        let closest = self
+            .cells
+            .iter()
+            .filter(|c| !c.below_surface && !c.distance.is_nan())
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))?;
+        if closest.distance >= contact {
+            return None;
+        }
+        let d = closest.direction;
+        let tangential = (d - self.normal * d.dot(self.normal)).try_normalize()?;
+        Some(if closest.back_face {
+            tangential
+        } else {
+            -tangential
+        })
     }
 
     fn to_world(&self, v: Vec2) -> Vec3 {
@@ -316,6 +399,10 @@ impl HemisphereGrid {
     }
 
     /// The estimate from the filled-in cells (formulas in the module docs).
+    ///
+    /// Cells [`below_surface`](HemisphereCell::below_surface) count as black, take no part
+    /// in the distances, and their walls add no translational term: the geometric horizon
+    /// moves with the point, so light does not enter or leave through it.
     ///
     /// # Sanitisation
     /// A radiance channel that is negative, NaN or infinite counts as 0; a NaN distance
@@ -329,6 +416,11 @@ impl HemisphereGrid {
         let mut radiance = Vec::with_capacity(self.cells.len());
         let mut distance = Vec::with_capacity(self.cells.len());
         for cell in &self.cells {
+            if cell.below_surface {
+                radiance.push(Vec3::ZERO);
+                distance.push(f32::INFINITY);
+                continue;
+            }
             let l = cell.radiance;
             let clean = Vec3::select(l.cmpge(Vec3::ZERO) & l.is_finite_mask(), l, Vec3::ZERO);
             let d = if cell.distance.is_nan() {
@@ -346,6 +438,8 @@ impl HemisphereGrid {
         let column_chord = 2.0 * (PI / n as f32).sin();
         let mut sum = DVec3::ZERO;
         let mut inverse_distances = 0.0_f32;
+        let mut traced = 0_u32;
+        let open = |i: usize| !self.cells[i].below_surface;
         let mut minimum = f32::INFINITY;
         let min_cos = grazing_angle.clamp(0.0, PI / 2.0).sin();
         let mut rotational = [Vec3::ZERO; 3];
@@ -368,13 +462,17 @@ impl HemisphereGrid {
                 let i = j * n + k;
                 let (l, r) = (radiance[i], distance[i]);
                 sum += l.as_dvec3();
+                rotational_column += l * band.rotational_weight;
+                if !open(i) {
+                    continue;
+                }
+                traced += 1;
                 inverse_distances += 1.0 / r;
                 if self.cells[i].cos_theta > min_cos {
                     minimum = minimum.min(r);
                 }
-                rotational_column += l * band.rotational_weight;
                 // Polar wall between bands j − 1 and j (none above band 0: sin θ₀₋ = 0).
-                if j > 0 {
+                if j > 0 && open(i - n) {
                     let above = i - n;
                     let wall = r.min(distance[above]);
                     if wall > 0.0 && wall.is_finite() {
@@ -384,7 +482,7 @@ impl HemisphereGrid {
                     }
                 }
                 // Azimuthal wall between columns k − 1 and k.
-                if n > 1 {
+                if n > 1 && open(j * n + previous) {
                     let beside = j * n + previous;
                     let wall = r.min(distance[beside]);
                     if wall > 0.0 && wall.is_finite() {
@@ -404,17 +502,23 @@ impl HemisphereGrid {
         }
 
         let finite_or_zero = |g: [Vec3; 3]| g.map(|v| if v.is_finite() { v } else { Vec3::ZERO });
-        let count = (m * n) as f32;
         // Radiance near f32::MAX saturates instead of overflowing.
         let irradiance = (sum * cell_weight).min(DVec3::splat(f64::from(f32::MAX)));
+        // N / Σ 1/rᵢ over the traced rays; ∞ if none hit anything (or none was traced).
+        let harmonic_mean_distance = if inverse_distances > 0.0 {
+            traced as f32 / inverse_distances
+        } else {
+            f32::INFINITY
+        };
         HemisphereEstimate {
             irradiance: irradiance.as_vec3(),
             rotational_gradient: finite_or_zero(rotational),
             translational_gradient: finite_or_zero(translational),
-            harmonic_mean_distance: count / inverse_distances,
+            harmonic_mean_distance,
             minimum_distance: minimum,
-            ray_count: self.cells.len() as u32,
+            ray_count: traced,
             invalid_samples: invalid,
+            contact_resampled: false,
             hessian: None,
         }
     }
@@ -469,26 +573,58 @@ impl<C: RayCaster> StratifiedSampler<C> {
     }
 }
 
-impl<C: RayCaster> HemisphereSampler for StratifiedSampler<C> {
-    fn sample(&mut self, point: &QueryPoint) -> HemisphereEstimate {
-        let seed = point_seed(self.params.seed, point.position, point.normal);
+impl<C: RayCaster> StratifiedSampler<C> {
+    /// The contact threshold for `point` ([`StratifiedParams::contact_pixels`]), if any.
+    fn contact_threshold(&self, point: &QueryPoint) -> Option<f32> {
+        let threshold = match point.projected_pixel_size {
+            Some(size) => self.params.contact_pixels * size,
+            None => self.params.contact_distance,
+        };
+        (threshold > 0.0 && threshold.is_finite()).then_some(threshold)
+    }
+
+    /// Jitters the grid for `point` and traces every cell above the surface from `origin`.
+    fn trace_grid(&mut self, point: &QueryPoint, origin: Vec3, seed: u64) {
         let mut rng = Pcg32::new(seed, 0x5eed);
         self.grid.jitter(point, &mut rng);
+        self.grid.origin = origin;
         let caster = &self.caster;
         let diffuse_only = self.params.diffuse_only;
+        let geometric_normal = point.surface_normal();
         for (i, cell) in self.grid.cells.iter_mut().enumerate() {
+            if cell.below_surface {
+                continue;
+            }
             let ray = SampleRay {
-                origin: point.position,
+                origin,
                 direction: cell.direction,
                 normal: point.normal,
+                geometric_normal,
                 diffuse_only,
                 seed: mix64(seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
             };
             let result = caster.trace(&ray);
             cell.radiance = result.radiance;
             cell.distance = result.distance;
+            cell.back_face = result.back_face;
+        }
+    }
+}
+
+impl<C: RayCaster> HemisphereSampler for StratifiedSampler<C> {
+    fn sample(&mut self, point: &QueryPoint) -> HemisphereEstimate {
+        let seed = point_seed(self.params.seed, point.position, point.normal);
+        self.trace_grid(point, point.position, seed);
+        // A point on another surface (concave edge, crack): sample again from beside it.
+        let moved = self.contact_threshold(point).and_then(|contact| {
+            let away = self.grid.away_from_contacts(contact)?;
+            Some(point.position + away * (10.0 * contact))
+        });
+        if let Some(origin) = moved {
+            self.trace_grid(point, origin, seed);
         }
         let mut estimate = self.grid.estimate(self.params.grazing_angle);
+        estimate.contact_resampled = moved.is_some();
         if self.params.hessian {
             let derivatives = super::hessian::occlusion_derivatives(&self.grid);
             estimate.translational_gradient = derivatives.translational_gradient;

@@ -69,6 +69,7 @@ pub fn estimate() -> impl Strategy<Value = HemisphereEstimate> {
             minimum_distance: d1.min(d2),
             ray_count: 64,
             invalid_samples: 0,
+            contact_resampled: false,
             hessian: None,
         })
 }

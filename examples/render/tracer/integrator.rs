@@ -266,9 +266,8 @@ impl<'a> Integrator<'a> {
         radiance
     }
 
-    /// Follows a path; returns its radiance and the distance to its first hit
-    /// (`f32::INFINITY` if it escaped).
-    fn trace(&self, start: PathStart, rng: &mut Pcg32) -> (Radiance, f32) {
+    /// Follows a path; returns its radiance and its first hit (`None` if it escaped).
+    fn trace(&self, start: PathStart, rng: &mut Pcg32) -> (Radiance, Option<Hit>) {
         let PathStart {
             mut ray,
             mut depth,
@@ -279,7 +278,7 @@ impl<'a> Integrator<'a> {
             start_light_samples,
         } = start;
         let mut out = Radiance::default();
-        let mut first_distance = f32::INFINITY;
+        let mut first_hit = None;
         let mut first = true;
         loop {
             let emission_counts = first_emission || !first;
@@ -290,7 +289,7 @@ impl<'a> Integrator<'a> {
                 break;
             };
             if first {
-                first_distance = hit.t;
+                first_hit = Some(hit);
             }
             if emission_counts {
                 out.add(depth <= 1, throughput * self.emitted(&hit, bounce));
@@ -333,7 +332,7 @@ impl<'a> Integrator<'a> {
             bounce = Some(Bounce::at(&hit, &s));
             ray = self.scene.offset.spawn(&hit, s.direction, ray.time);
         }
-        (out, first_distance)
+        (out, first_hit)
     }
 
     /// Emitted radiance towards the ray at `hit`, MIS-weighted against light sampling if the
@@ -499,7 +498,8 @@ pub struct SecondaryCache<'a> {
 impl SecondaryCache<'_> {
     /// E₂ at a hit, if the (read-only) cache covers it.
     pub fn irradiance(&self, hit: &Hit) -> Option<Vec3> {
-        let query = QueryPoint::new(hit.position, hit.shading_normal);
+        let query = QueryPoint::new(hit.position, hit.shading_normal)
+            .with_geometric_normal(hit.geometric_normal);
         self.cache
             .lookup(&query)
             .ok()
@@ -521,7 +521,8 @@ impl SecondaryCache<'_> {
 impl RayCaster for RecordCaster<'_> {
     fn trace(&self, ray: &SampleRay) -> SampleResult {
         let scene = self.integrator.scene;
-        let origin = ray.origin + ray.normal * scene.offset.epsilon(ray.origin);
+        // Off the geometric plane: the shading normal can point into a neighbouring face.
+        let origin = ray.origin + ray.geometric_normal * scene.offset.epsilon(ray.origin);
         let mut rng = Pcg32::new(ray.seed, 0x1c);
         if let Some(secondary) = &self.secondary {
             let traced = Ray::new(origin, ray.direction, 0.0);
@@ -538,7 +539,11 @@ impl RayCaster for RecordCaster<'_> {
                     e2,
                     &mut rng,
                 );
-                return SampleResult::hit(hit.t, radiance);
+                return if hit.front_face {
+                    SampleResult::hit(hit.t, radiance)
+                } else {
+                    SampleResult::hit_back_face(hit.t, radiance)
+                };
             }
         }
         let start = PathStart {
@@ -554,10 +559,10 @@ impl RayCaster for RecordCaster<'_> {
             },
             start_light_samples: self.light_samples.max(1),
         };
-        let (radiance, distance) = self.integrator.trace(start, &mut rng);
-        SampleResult {
-            radiance: radiance.total(),
-            distance,
+        match self.integrator.trace(start, &mut rng) {
+            (radiance, None) => SampleResult::escaped(radiance.total()),
+            (radiance, Some(hit)) if hit.front_face => SampleResult::hit(hit.t, radiance.total()),
+            (radiance, Some(hit)) => SampleResult::hit_back_face(hit.t, radiance.total()),
         }
     }
 }

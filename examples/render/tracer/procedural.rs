@@ -9,6 +9,7 @@
 //! | `glossy` | a glossy floor and glossy objects: diffuse-only records, glossy path tracing |
 //! | `motion` | a box moving over the shutter: reprojected lookups, motion blur |
 //! | `atrium` | a hall with columns and arches (> 50k triangles) lit through a roof opening |
+//! | `smooth` | coarse meshes with vertex normals (sphere, torus, arch) in a sky-lit room |
 //!
 //! Units are metres (the Cornell box keeps its millimetres), y is up.
 
@@ -24,8 +25,8 @@ use super::obj::load_obj;
 use super::scene::{Motion, SceneData, Triangle};
 
 /// The names accepted by [`procedural_scene`].
-pub const SCENE_NAMES: [&str; 7] = [
-    "cornell", "thin", "cracks", "corner", "glossy", "motion", "atrium",
+pub const SCENE_NAMES: [&str; 8] = [
+    "cornell", "thin", "cracks", "corner", "glossy", "motion", "atrium", "smooth",
 ];
 
 /// The scene called `name`, or `None` for an unknown name.
@@ -41,6 +42,7 @@ pub fn procedural_scene(name: &str) -> Option<Result<SceneData, String>> {
         "glossy" => Ok(glossy()),
         "motion" => Ok(motion()),
         "atrium" => Ok(atrium()),
+        "smooth" => Ok(smooth()),
         _ => return None,
     })
 }
@@ -270,6 +272,76 @@ impl Builder {
             // The two flat faces.
             self.quad([i0 + dz, o0 + dz, o1 + dz, i1 + dz], material);
             self.quad([i0 - dz, i1 - dz, o1 - dz, o0 - dz], material);
+        }
+    }
+
+    /// A torus around the vertical axis through `center`, tube radius `minor`, with smooth
+    /// normals.
+    fn torus(
+        &mut self,
+        center: Vec3,
+        major: f32,
+        minor: f32,
+        segments: u32,
+        sides: u32,
+        material: u32,
+    ) {
+        let at = |k: u32, j: u32| {
+            let (sp, cp) = (TAU * k as f32 / segments as f32).sin_cos();
+            let (st, ct) = (TAU * j as f32 / sides as f32).sin_cos();
+            let ring = Vec3::new(cp, 0.0, sp);
+            let normal = ring * ct + Vec3::Y * st;
+            (center + ring * major + normal * minor, normal)
+        };
+        for k in 0..segments {
+            for j in 0..sides {
+                let (a, na) = at(k, j);
+                let (b, nb) = at(k + 1, j);
+                let (c, nc) = at(k + 1, j + 1);
+                let (d, nd) = at(k, j + 1);
+                // Outward-facing: counter-clockwise seen from outside.
+                self.triangle([a, c, b], Some([na, nc, nb]), material);
+                self.triangle([a, d, c], Some([na, nd, nc]), material);
+            }
+        }
+    }
+
+    /// The box `min`–`max` with *averaged* vertex normals, as many exported models have:
+    /// each corner's normal is the normalised sum of its three faces' normals, so the
+    /// shading normal tilts by up to 54.7° from the face near every edge. `inward`: the
+    /// inside of a room (faces and normals point in), else a solid box.
+    fn averaged_box(&mut self, min: Vec3, max: Vec3, inward: bool, material: u32) {
+        let sign = if inward { -1.0 } else { 1.0 };
+        let center = 0.5 * (min + max);
+        let corner = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+        for axis in 0..3 {
+            for side in [-1.0_f32, 1.0] {
+                let mut face_normal = Vec3::ZERO;
+                face_normal[axis] = side;
+                let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                let quad: Vec<Vec3> = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+                    .iter()
+                    .map(|&(a, b)| {
+                        let mut p = corner(0.0, 0.0, 0.0);
+                        p[axis] = if side > 0.0 { max[axis] } else { min[axis] };
+                        p[u] = min[u] + a * (max[u] - min[u]);
+                        p[v] = min[v] + b * (max[v] - min[v]);
+                        p
+                    })
+                    .collect();
+                // A corner's averaged normal points from the centre through it (sign-wise).
+                let normal = |p: Vec3| ((p - center).signum() * sign).normalize();
+                let mut tri = |a: Vec3, b: Vec3, c: Vec3| {
+                    let (b, c) = if (b - a).cross(c - a).dot(face_normal * sign) >= 0.0 {
+                        (b, c)
+                    } else {
+                        (c, b)
+                    };
+                    self.triangle([a, b, c], Some([normal(a), normal(b), normal(c)]), material);
+                };
+                tri(quad[0], quad[1], quad[2]);
+                tri(quad[0], quad[2], quad[3]);
+            }
         }
     }
 
@@ -644,6 +716,49 @@ pub fn atrium() -> SceneData {
     data.camera = Some(CameraPose {
         eye: Vec3::new(0.8, 1.7, 6.0),
         target: Vec3::new(20.0, 4.0, 6.0),
+        up: Vec3::Y,
+        fov_degrees: 65.0,
+    });
+    data
+}
+
+/// Coarse meshes with vertex normals in a room lit by the sky through a roof opening: a
+/// 12 × 6 sphere, a 16 × 8 torus and an 8-segment arch, whose shading normals differ from
+/// the face normals by up to ≈ 15–25°, and a room and a pedestal whose normals are averaged
+/// across their edges (up to 54.7°, as in many exported models). The scene on which `ic` and `path` must estimate the
+/// same integral with shading normals (tests/render_smooth_normals.rs).
+pub fn smooth() -> SceneData {
+    let mut b = Builder::new("smooth");
+    let w = white(&mut b);
+    let clay = b.material(Material::diffuse("clay", Vec3::new(0.7, 0.45, 0.3)));
+    let (size, height) = (4.0, 3.0);
+    // Floor and walls with averaged normals at every concave edge (the room's own ceiling
+    // face is dropped); the flat ceiling leaves an opening [1, 3] × [1, 3].
+    b.averaged_box(Vec3::ZERO, Vec3::new(size, height, size), true, w);
+    b.data
+        .triangles
+        .retain(|t| t.vertices.iter().any(|v| v.y < height));
+    let (o0, o1) = (1.0, 3.0);
+    for (a, c) in [
+        (Vec3::new(0.0, height, 0.0), Vec3::new(size, height, o0)),
+        (Vec3::new(0.0, height, o1), Vec3::new(size, height, size)),
+        (Vec3::new(0.0, height, o0), Vec3::new(o0, height, o1)),
+        (Vec3::new(o1, height, o0), Vec3::new(size, height, o1)),
+    ] {
+        b.plane(a, c, -Vec3::Y, w);
+    }
+    b.sphere(Vec3::new(1.2, 0.6, 2.6), 0.6, 12, 6, clay);
+    b.torus(Vec3::new(2.9, 0.25, 2.4), 0.55, 0.25, 16, 8, w);
+    b.arch(Vec3::new(2.0, 0.0, 3.4), 1.6, 0.25, 0.4, 8, clay);
+    b.averaged_box(Vec3::new(2.7, 0.0, 0.9), Vec3::new(3.5, 0.8, 1.5), false, w);
+    let mut data = b.finish();
+    data.sky = Some(Sky {
+        radiance: Vec3::new(2.0, 2.3, 2.8),
+        sun: None,
+    });
+    data.camera = Some(CameraPose {
+        eye: Vec3::new(2.0, 1.6, 0.2),
+        target: Vec3::new(2.0, 0.6, 2.8),
         up: Vec3::Y,
         fov_degrees: 65.0,
     });

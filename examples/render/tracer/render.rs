@@ -559,7 +559,10 @@ impl<'a> Renderer<'a> {
                         }
                         let r = self.scene.offset.spawn(&hit, d, 0.0);
                         if let Some(h2) = self.scene.intersect(&r) {
-                            out.push(QueryPoint::new(h2.position, h2.shading_normal));
+                            out.push(
+                                QueryPoint::new(h2.position, h2.shading_normal)
+                                    .with_geometric_normal(h2.geometric_normal),
+                            );
                         }
                     }
                 }
@@ -619,6 +622,7 @@ impl<'a> Renderer<'a> {
             let cos = hit.shading_normal.dot(ray.direction);
             let size = self.camera.projected_pixel_size(ray.direction, hit.t, cos);
             let mut q = QueryPoint::new(hit.position, hit.shading_normal)
+                .with_geometric_normal(hit.geometric_normal)
                 .with_pixel_size(size)
                 .with_pixel(pixel)
                 .with_shader_id(hit.material);
