@@ -45,7 +45,7 @@ impl Scene {
 /// Here every surface is black (albedo 0) and the sky white, so E is the sky's visibility.
 impl RayCaster for Scene {
     fn trace(&self, ray: &SampleRay) -> SampleResult {
-        let origin = ray.origin + ray.normal * 1e-4;
+        let origin = ray.origin + ray.geometric_normal * 1e-4;
         match self.intersect(origin, ray.direction) {
             Some((t, _)) => SampleResult::hit(t, Vec3::ZERO),
             None => SampleResult::escaped(Vec3::ONE),
