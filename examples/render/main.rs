@@ -266,9 +266,11 @@ struct Args {
     /// Exposure of the PNGs, in stops.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     exposure: f32,
-    /// A directory with a reference render (render.exr, indirect.exr) to compare against.
-    #[arg(long, value_name = "DIR")]
-    reference: Option<PathBuf>,
+    /// A directory with a reference render (render.exr, indirect.exr) to compare against;
+    /// two directories (comma-separated) of independent renders are averaged and their own
+    /// noise, RMSE(A, B)/2, is subtracted from the errors.
+    #[arg(long, value_name = "DIR[,DIR]", value_delimiter = ',')]
+    reference: Vec<PathBuf>,
     /// Start from the records of this cache file (ic only; a missing file starts empty, a
     /// file made with other parameters is refused).
     #[arg(long, value_name = "FILE")]
@@ -775,25 +777,64 @@ fn write_outputs(
     print!("{line}");
     report.push_str(&line);
 
-    if let Some(reference) = &args.reference {
-        let full = Image::read_exr(&reference.join("render.exr"))?;
-        let indirect = Image::read_exr(&reference.join("indirect.exr"))?;
-        if (full.width, full.height) != (output.image.width, output.image.height) {
-            return Err(format!(
-                "reference is {}×{}, this render {}×{}",
-                full.width, full.height, output.image.width, output.image.height
-            ));
-        }
-        let line = format!(
-            "vs reference {}: relative RMSE full {:.4}, indirect {:.4}; mean / reference: full {:.4}, indirect {:.4}\n",
-            reference.display(),
-            output.image.relative_rmse(&full),
-            output.indirect.relative_rmse(&indirect),
-            output.image.mean() / full.mean(),
-            output.indirect.mean() / indirect.mean(),
-        );
+    if !args.reference.is_empty() {
+        let line = compare_with_reference(&args.reference, &output)?;
         print!("{line}");
         report.push_str(&line);
     }
     Ok(())
+}
+
+/// The relative RMSE of the full and indirect images and their mean ratios against one
+/// reference render, or against the average of two with their noise subtracted:
+/// error² = RMSE(image, (A+B)/2)² − (RMSE(A, B)/2)².
+fn compare_with_reference(dirs: &[PathBuf], output: &RenderOutput) -> Result<String, String> {
+    let load = |dir: &PathBuf| -> Result<(Image, Image), String> {
+        let full = Image::read_exr(&dir.join("render.exr"))?;
+        let indirect = Image::read_exr(&dir.join("indirect.exr"))?;
+        if (full.width, full.height) != (output.image.width, output.image.height) {
+            return Err(format!(
+                "reference {} is {}×{}, this render {}×{}",
+                dir.display(),
+                full.width,
+                full.height,
+                output.image.width,
+                output.image.height
+            ));
+        }
+        Ok((full, indirect))
+    };
+    let (full, indirect, noise) = match dirs {
+        [one] => {
+            let (full, indirect) = load(one)?;
+            (full, indirect, (0.0, 0.0))
+        }
+        [a, b] => {
+            let ((fa, ia), (fb, ib)) = (load(a)?, load(b)?);
+            let noise = (fa.rmse(&fb) / 2.0, ia.rmse(&ib) / 2.0);
+            (fa.average(&fb), ia.average(&ib), noise)
+        }
+        _ => return Err("--reference takes one or two directories".into()),
+    };
+    let corrected = |image: &Image, reference: &Image, noise: f64| {
+        let rmse = image.rmse(reference);
+        (rmse * rmse - noise * noise).max(0.0).sqrt() / reference.mean().max(1e-12)
+    };
+    Ok(format!(
+        "vs reference {}: relative RMSE full {:.4}, indirect {:.4}{}; mean / reference: full \
+         {:.4}, indirect {:.4}\n",
+        dirs.iter()
+            .map(|d| d.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" + "),
+        corrected(&output.image, &full, noise.0),
+        corrected(&output.indirect, &indirect, noise.1),
+        if dirs.len() == 2 {
+            " (reference noise subtracted)"
+        } else {
+            ""
+        },
+        output.image.mean() / full.mean(),
+        output.indirect.mean() / indirect.mean(),
+    ))
 }

@@ -32,7 +32,7 @@ use irradiance_cache::{
 
 use super::material::{Bsdf, BsdfSample, Lobes};
 use super::ray::{Hit, Ray};
-use super::sampling::power_heuristic;
+use super::sampling::{Kronecker, power_heuristic};
 use super::scene::Scene;
 
 /// Radiance split into direct and indirect light.
@@ -416,9 +416,12 @@ impl<'a> Integrator<'a> {
             return Vec3::ZERO;
         }
         let offset = &self.scene.offset;
+        // Low-discrepancy light samples: any count is stratified over the lights' areas.
+        let sequence = Kronecker::<4>::new(rng);
         let mut sum = Vec3::ZERO;
-        for _ in 0..samples {
-            let Some(ls) = lights.sample(hit.position, bsdf.normal(), rng) else {
+        for i in 0..samples {
+            let Some(ls) = lights.sample_with(hit.position, bsdf.normal(), sequence.point(i))
+            else {
                 continue;
             };
             let wi = ls.direction;

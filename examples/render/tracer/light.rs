@@ -12,12 +12,12 @@
 //! density is exposed ([`Lights::triangle_pdf`], [`Lights::sky_pdf`]) so that paths which
 //! hit an emitter by BSDF sampling can be weighted by multiple importance sampling.
 
-use irradiance_cache::glam::Vec3;
+use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
 
 use super::sampling::{
-    Frame, cosine_hemisphere, cosine_hemisphere_pdf, luminance, next_2d, uniform_cone,
-    uniform_cone_pdf, uniform_triangle,
+    Frame, cosine_hemisphere, cosine_hemisphere_pdf, luminance, uniform_cone, uniform_cone_pdf,
+    uniform_triangle,
 };
 
 /// How the NEE picks an emissive triangle.
@@ -107,11 +107,11 @@ impl Sky {
         pdf
     }
 
-    /// A direction towards the sky for a receiver with normal `normal`.
-    pub fn sample(&self, normal: Vec3, rng: &mut Pcg32) -> Vec3 {
-        let u = next_2d(rng);
+    /// A direction towards the sky for a receiver with normal `normal`, from the uniform
+    /// numbers `choice` (sun or dome) and `u` (the direction).
+    pub fn sample(&self, normal: Vec3, choice: f32, u: Vec2) -> Vec3 {
         match self.sun {
-            Some(sun) if rng.next_f32() < self.sun_probability() => {
+            Some(sun) if choice < self.sun_probability() => {
                 Frame::new(sun.direction).to_world(uniform_cone(u, sun.cos_radius))
             }
             _ => Frame::new(normal).to_world(cosine_hemisphere(u)),
@@ -227,10 +227,24 @@ impl Lights {
 
     /// Draws a light sample for a receiver at `position` with shading normal `normal`.
     pub fn sample(&self, position: Vec3, normal: Vec3, rng: &mut Pcg32) -> Option<LightSample> {
+        let u = [
+            rng.next_f32(),
+            rng.next_f32(),
+            rng.next_f32(),
+            rng.next_f32(),
+        ];
+        self.sample_with(position, normal, u)
+    }
+
+    /// [`sample`](Self::sample) from four given uniform numbers: the sky or the triangles,
+    /// which triangle (or the sun or the dome), and two for the point — so that a sequence
+    /// of stratified or low-discrepancy points gives stratified light samples.
+    pub fn sample_with(&self, position: Vec3, normal: Vec3, u: [f32; 4]) -> Option<LightSample> {
+        let point_u = Vec2::new(u[2], u[3]);
         if let Some(sky) = &self.sky
-            && (self.triangles.is_empty() || rng.next_f32() < self.sky_share)
+            && (self.triangles.is_empty() || u[0] < self.sky_share)
         {
-            let direction = sky.sample(normal, rng);
+            let direction = sky.sample(normal, u[1], point_u);
             let pdf = self.sky_share * sky.pdf(direction, normal);
             return (pdf > 0.0).then(|| LightSample {
                 direction,
@@ -242,13 +256,12 @@ impl Lights {
         if self.triangles.is_empty() {
             return None;
         }
-        let u = rng.next_f32();
         let index = self
             .cdf
-            .partition_point(|&c| c <= u)
+            .partition_point(|&c| c <= u[1])
             .min(self.cdf.len() - 1);
         let light = &self.triangles[index];
-        let (b0, b1) = uniform_triangle(next_2d(rng));
+        let (b0, b1) = uniform_triangle(point_u);
         let v = &light.vertices;
         let point = v[0] * b0 + v[1] * b1 + v[2] * (1.0 - b0 - b1);
         let to = point - position;

@@ -14,6 +14,47 @@ pub fn next_2d(rng: &mut Pcg32) -> Vec2 {
     Vec2::new(rng.next_f32(), rng.next_f32())
 }
 
+/// A Kronecker (R_d) sequence: point i is frac(s + i·α) with αₖ = φ_d⁻ᵏ, φ_d the positive
+/// root of x^(d+1) = x + 1 (Roberts 2018, the generalised golden ratio). Every prefix of it is
+/// well spread in all `D` dimensions, so any sample count — not only squares — is stratified,
+/// and a sampler that stops early keeps what it has. The random shift s (Cranley–Patterson
+/// rotation) makes each estimate unbiased.
+#[derive(Clone, Copy, Debug)]
+pub struct Kronecker<const D: usize> {
+    shift: [f64; D],
+    alpha: [f64; D],
+}
+
+impl<const D: usize> Kronecker<D> {
+    /// αₖ = φ_d⁻ᵏ, φ_d by Newton's method on x^(d+1) − x − 1.
+    fn alpha() -> [f64; D] {
+        let mut phi = 1.5_f64;
+        for _ in 0..32 {
+            let f = phi.powi(D as i32 + 1) - phi - 1.0;
+            let df = (D as f64 + 1.0) * phi.powi(D as i32) - 1.0;
+            phi -= f / df;
+        }
+        std::array::from_fn(|k| phi.powi(-(k as i32 + 1)))
+    }
+
+    /// A sequence with a random shift from `rng`.
+    pub fn new(rng: &mut Pcg32) -> Self {
+        Self {
+            shift: std::array::from_fn(|_| f64::from(rng.next_f32())),
+            alpha: Self::alpha(),
+        }
+    }
+
+    /// Point `i`, every coordinate in \[0, 1).
+    pub fn point(&self, i: u32) -> [f32; D] {
+        std::array::from_fn(|k| {
+            let x = (self.shift[k] + f64::from(i) * self.alpha[k]).fract() as f32;
+            // f64 → f32 can round 0.99999999 up to 1.
+            x.min(1.0 - f32::EPSILON / 2.0)
+        })
+    }
+}
+
 /// An orthonormal frame `(t, b, n)` around a unit normal.
 #[derive(Clone, Copy, Debug)]
 pub struct Frame {
