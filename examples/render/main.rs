@@ -778,7 +778,7 @@ fn write_outputs(
     report.push_str(&line);
 
     if !args.reference.is_empty() {
-        let line = compare_with_reference(&args.reference, &output)?;
+        let line = compare_with_reference(&args.reference, output)?;
         print!("{line}");
         report.push_str(&line);
     }
