@@ -147,3 +147,67 @@ fn records_and_paths_agree_with_shading_normals_at_one_bounce() {
 fn records_and_paths_agree_with_shading_normals_at_full_depth() {
     check(16);
 }
+
+/// Records that carry the sky's dome (`Integrator::sky_in_cache`) estimate the whole image
+/// as path tracing does: at every camera hit of the sky-lit scene, the `ic` radiance with
+/// the dome in the records (no direct light left to sample: the scene has no sun and no
+/// emitter) and with it sampled as direct light both agree with the path tracer's.
+#[test]
+fn records_that_carry_the_sky_keep_the_whole_image() {
+    let scene = Scene::build(smooth(), LightSelection::Power);
+    let camera = Camera::new(scene.camera.expect("smooth has a camera"), 12, 12);
+    let params = StratifiedParams {
+        polar_cells: 24,
+        azimuthal_cells: 75,
+        ..StratifiedParams::default()
+    };
+    let (mut path, mut path_variance, mut with, mut without) = (0.0, 0.0, 0.0, 0.0);
+    for y in 0..camera.height {
+        for x in 0..camera.width {
+            let center = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            let ray = Ray::new(camera.pose.eye, camera.direction(center), 0.0);
+            let Some(hit) = scene.intersect(&ray) else {
+                continue;
+            };
+            let query = QueryPoint::new(hit.position, hit.shading_normal)
+                .with_geometric_normal(hit.geometric_normal);
+            let mut rng = Pcg32::new(u64::from(y * 64 + x), 5);
+            for (sky_in_cache, sum) in [(true, &mut with), (false, &mut without)] {
+                let integrator = Integrator {
+                    sky_in_cache,
+                    ..Integrator::new(&scene, 16, 3)
+                };
+                let caster = RecordCaster {
+                    integrator,
+                    light_samples: 1,
+                    secondary: None,
+                };
+                let e = StratifiedSampler::new(caster, params)
+                    .sample(&query)
+                    .irradiance;
+                let l = integrator.irradiance_cached(&ray, &hit, Some(e), 256, 0, &mut rng);
+                *sum += f64::from(l.total().element_sum());
+            }
+            let integrator = Integrator::new(&scene, 16, 3);
+            let (mut sum, mut sum2) = (0.0_f64, 0.0_f64);
+            for _ in 0..PATHS {
+                let l = f64::from(integrator.path(ray, 1, &mut rng).total().element_sum());
+                sum += l;
+                sum2 += l * l;
+            }
+            let mean = sum / f64::from(PATHS);
+            path += mean;
+            path_variance += (sum2 / f64::from(PATHS) - mean * mean) / f64::from(PATHS);
+        }
+    }
+    let sigma = path_variance.sqrt() / path;
+    let bound = 4.0 * sigma + 0.01;
+    println!(
+        "whole image: ic / path − 1 = {:+.4} with the sky in the records, {:+.4} without; \
+         path σ {sigma:.4}; bound {bound:.4}",
+        with / path - 1.0,
+        without / path - 1.0
+    );
+    assert!((with / path - 1.0).abs() <= bound);
+    assert!((without / path - 1.0).abs() <= bound);
+}

@@ -174,6 +174,10 @@ struct Args {
     /// materials].
     #[arg(long, value_enum)]
     diffuse_only_records: Option<Switch>,
+    /// Records carry the sky's dome: the primary hit's diffuse lobe then samples only the
+    /// emitters and the sun [default: on when the scene has a sky].
+    #[arg(long, value_enum)]
+    sky_in_cache: Option<Switch>,
     /// How next-event estimation picks an emissive triangle.
     #[arg(long, value_enum, default_value_t = LightSelectionArg::Power)]
     light_selection: LightSelectionArg,
@@ -363,6 +367,7 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
         s.glossy_samples = n;
     }
     s.diffuse_only_records = args.diffuse_only_records.map(Switch::on);
+    s.sky_in_cache = args.sky_in_cache.map(Switch::on);
 
     let c = &mut s.cache;
     if let Some(a) = args.accuracy {
@@ -634,10 +639,12 @@ fn summarize(
         let f = &output.features;
         let _ = writeln!(
             s,
-            "features: diffuse-only records {} (glossy materials: {}), reprojection {} \
-             (motion: {}), last-query reuse {} (spp {})",
+            "features: diffuse-only records {} (glossy materials: {}), sky in the cache {} \
+             (sky: {}), reprojection {} (motion: {}), last-query reuse {} (spp {})",
             on_off(f.diffuse_only_records),
             if scene.glossy { "yes" } else { "no" },
+            on_off(f.sky_in_cache),
+            if scene.sky { "yes" } else { "no" },
             on_off(f.reprojection),
             if scene.motion { "yes" } else { "no" },
             on_off(f.query_reuse),

@@ -19,6 +19,9 @@
 //! *indirect* light only: [`RecordCaster`] returns, for each hemisphere ray, the radiance
 //! leaving the surface it hits **excluding that surface's emission** (and the sky seen
 //! directly) — that light is the primary hit's direct lighting, already counted by NEE.
+//! With [`Integrator::sky_in_cache`] the records carry the sky's dome instead: their rays
+//! that escape see it, and the primary hit's diffuse lobe samples only the emitters and the
+//! sun.
 
 use std::f32::consts::FRAC_1_PI;
 use std::ops::AddAssign;
@@ -30,6 +33,7 @@ use irradiance_cache::{
     StratifiedSampler,
 };
 
+use super::light::Lights;
 use super::material::{Bsdf, BsdfSample, Lobes};
 use super::ray::{Hit, Ray};
 use super::sampling::{Kronecker, power_heuristic};
@@ -145,6 +149,11 @@ pub struct Integrator<'a> {
     pub max_depth: u32,
     /// Reflections before Russian roulette starts.
     pub rr_depth: u32,
+    /// `ic`'s records carry the sky's dome (its constant radiance, seen directly by their
+    /// rays): the primary hit's diffuse lobe then takes only the emitters and the sun from
+    /// next-event estimation ([`Scene::lights_without_sky_dome`]). A sky seen through an
+    /// opening is smooth, expensive to sample per pixel and what a cache is good at.
+    pub sky_in_cache: bool,
 }
 
 impl<'a> Integrator<'a> {
@@ -154,6 +163,7 @@ impl<'a> Integrator<'a> {
             scene,
             max_depth,
             rr_depth,
+            sky_in_cache: false,
         }
     }
 
@@ -187,25 +197,42 @@ impl<'a> Integrator<'a> {
         glossy_samples: u32,
         rng: &mut Pcg32,
     ) -> Radiance {
+        let lights = &self.scene.lights;
         let mut out = Radiance {
-            direct: self.emitted(hit, None),
+            direct: self.emitted(lights, hit, None),
             indirect: Vec3::ZERO,
         };
         if self.max_depth == 0 {
             return out;
         }
         let material = self.scene.material(hit);
-        let bsdf = Bsdf::new(material, hit.shading_normal, -ray.direction, Lobes::ALL);
+        let (normal, wo) = (hit.shading_normal, -ray.direction);
+        let bsdf = Bsdf::new(material, normal, wo, Lobes::ALL);
         let glossy = bsdf.lobes().glossy && glossy_samples > 0;
+        let (time, n) = (ray.time, light_samples);
         // Both lobes also reach the lights by BSDF sampling below: the glossy lobe by paths,
         // the diffuse lobe by emission samples (light sampling alone has unbounded variance
         // on surfaces beside large emitters, such as the atrium's skylight well).
-        let mis = BsdfStrategy::PerLobe(Lobes {
-            diffuse: true,
-            glossy,
-        });
-        out.direct += self.direct(hit, &bsdf, mis, ray.time, light_samples, rng);
-        out.direct += self.diffuse_emission(hit, &bsdf, ray.time, light_samples, rng);
+        if self.sky_in_cache {
+            // The diffuse lobe without the dome (the records carry it), the glossy lobe with.
+            let diffuse = Bsdf::new(material, normal, wo, Lobes::DIFFUSE);
+            let direct_lights = &self.scene.lights_without_sky_dome;
+            let mis = BsdfStrategy::PerLobe(Lobes::DIFFUSE);
+            out.direct += self.direct(direct_lights, hit, &diffuse, mis, time, n, rng);
+            out.direct += self.diffuse_emission(direct_lights, hit, &diffuse, time, n, rng);
+            if bsdf.lobes().glossy {
+                let specular = Bsdf::new(material, normal, wo, Lobes::GLOSSY);
+                let mis = BsdfStrategy::PerLobe(if glossy { Lobes::GLOSSY } else { Lobes::NONE });
+                out.direct += self.direct(lights, hit, &specular, mis, time, n, rng);
+            }
+        } else {
+            let mis = BsdfStrategy::PerLobe(Lobes {
+                diffuse: true,
+                glossy,
+            });
+            out.direct += self.direct(lights, hit, &bsdf, mis, time, n, rng);
+            out.direct += self.diffuse_emission(lights, hit, &bsdf, time, n, rng);
+        }
         if glossy {
             let mut sum = Radiance::default();
             for _ in 0..glossy_samples {
@@ -253,7 +280,8 @@ impl<'a> Integrator<'a> {
         }
         let glossy = bsdf.lobes().glossy;
         let mis = BsdfStrategy::PerLobe(if glossy { Lobes::GLOSSY } else { Lobes::NONE });
-        let mut radiance = self.direct(hit, &bsdf, mis, ray.time, light_samples, rng);
+        let lights = &self.scene.lights;
+        let mut radiance = self.direct(lights, hit, &bsdf, mis, ray.time, light_samples, rng);
         let glossy_sample = glossy.then(|| bsdf.sample(Lobes::GLOSSY, rng)).flatten();
         if let Some(s) = glossy_sample.filter(|s| s.direction.dot(hit.geometric_normal) > 0.0) {
             let start = PathStart::continuation(self.scene, hit, &s, ray.time, 2);
@@ -277,6 +305,7 @@ impl<'a> Integrator<'a> {
             first_lobes,
             start_light_samples,
         } = start;
+        let lights = &self.scene.lights;
         let mut out = Radiance::default();
         let mut first_hit = None;
         let mut first = true;
@@ -284,7 +313,7 @@ impl<'a> Integrator<'a> {
             let emission_counts = first_emission || !first;
             let Some(hit) = self.scene.intersect(&ray) else {
                 if emission_counts {
-                    out.add(depth <= 1, throughput * self.escaped(&ray, bounce));
+                    out.add(depth <= 1, throughput * self.escaped(lights, &ray, bounce));
                 }
                 break;
             };
@@ -292,7 +321,7 @@ impl<'a> Integrator<'a> {
                 first_hit = Some(hit);
             }
             if emission_counts {
-                out.add(depth <= 1, throughput * self.emitted(&hit, bounce));
+                out.add(depth <= 1, throughput * self.emitted(lights, &hit, bounce));
             }
             if depth >= self.max_depth {
                 break;
@@ -311,7 +340,7 @@ impl<'a> Integrator<'a> {
             }
             let light_samples = if at_start { start_light_samples } else { 1 };
             let mis = BsdfStrategy::Mixture(Lobes::ALL);
-            let nee = self.direct(&hit, &bsdf, mis, ray.time, light_samples, rng);
+            let nee = self.direct(lights, &hit, &bsdf, mis, ray.time, light_samples, rng);
             out.add(depth == 0, throughput * nee);
 
             let Some(s) = bsdf.sample(Lobes::ALL, rng) else {
@@ -335,30 +364,27 @@ impl<'a> Integrator<'a> {
         (out, first_hit)
     }
 
-    /// Emitted radiance towards the ray at `hit`, MIS-weighted against light sampling if the
-    /// ray was a BSDF sample.
-    fn emitted(&self, hit: &Hit, bounce: Option<Bounce>) -> Vec3 {
+    /// Emitted radiance towards the ray at `hit`, MIS-weighted against sampling `lights` if
+    /// the ray was a BSDF sample.
+    fn emitted(&self, lights: &Lights, hit: &Hit, bounce: Option<Bounce>) -> Vec3 {
         let material = self.scene.material(hit);
         if !hit.front_face || hit.moving || !material.is_emissive() {
             return Vec3::ZERO;
         }
         let weight = bounce.map_or(1.0, |b| {
-            let light_pdf = self
-                .scene
-                .lights
-                .triangle_pdf(hit.triangle, b.position, hit.position);
+            let light_pdf = lights.triangle_pdf(hit.triangle, b.position, hit.position);
             power_heuristic(b.pdf, light_pdf)
         });
         material.emission * weight
     }
 
     /// Sky radiance along an escaped ray, MIS-weighted like [`emitted`](Self::emitted).
-    fn escaped(&self, ray: &Ray, bounce: Option<Bounce>) -> Vec3 {
-        let Some(sky) = self.scene.lights.sky() else {
+    fn escaped(&self, lights: &Lights, ray: &Ray, bounce: Option<Bounce>) -> Vec3 {
+        let Some(sky) = lights.sky() else {
             return Vec3::ZERO;
         };
         let weight = bounce.map_or(1.0, |b| {
-            power_heuristic(b.pdf, self.scene.lights.sky_pdf(ray.direction, b.normal))
+            power_heuristic(b.pdf, lights.sky_pdf(ray.direction, b.normal))
         });
         sky.radiance(ray.direction) * weight
     }
@@ -368,13 +394,14 @@ impl<'a> Integrator<'a> {
     /// (the rays stop at their first hit; everything further comes from the cache).
     fn diffuse_emission(
         &self,
+        lights: &Lights,
         hit: &Hit,
         bsdf: &Bsdf,
         time: f32,
         samples: u32,
         rng: &mut Pcg32,
     ) -> Vec3 {
-        if self.scene.lights.is_empty() || samples == 0 || !bsdf.lobes().diffuse {
+        if lights.is_empty() || samples == 0 || !bsdf.lobes().diffuse {
             return Vec3::ZERO;
         }
         let mut sum = Vec3::ZERO;
@@ -388,22 +415,25 @@ impl<'a> Integrator<'a> {
             let bounce = Some(Bounce::at(hit, &s));
             let ray = self.scene.offset.spawn(hit, s.direction, time);
             let emitted = match self.scene.intersect(&ray) {
-                Some(light) => self.emitted(&light, bounce),
-                None => self.escaped(&ray, bounce),
+                Some(light) => self.emitted(lights, &light, bounce),
+                None => self.escaped(lights, &ray, bounce),
             };
             sum += s.weight * emitted;
         }
         sum / samples as f32
     }
 
-    /// Next-event estimation at `hit` with `samples` light samples, for every lobe of `bsdf`.
+    /// Next-event estimation of `lights` at `hit` with `samples` light samples, for every
+    /// lobe of `bsdf`.
     ///
     /// The lobes that `mis` also samples by the BSDF are weighted by the power heuristic
     /// against that strategy's density; the others (e.g. the diffuse lobe of a record ray's
     /// hit, whose reflected light comes from a cache) get weight 1:
     /// L = Le · cos θ · (f_mis · w + f_rest) / p_light.
+    #[allow(clippy::too_many_arguments)]
     fn direct(
         &self,
+        lights: &Lights,
         hit: &Hit,
         bsdf: &Bsdf,
         mis: BsdfStrategy,
@@ -411,7 +441,6 @@ impl<'a> Integrator<'a> {
         samples: u32,
         rng: &mut Pcg32,
     ) -> Vec3 {
-        let lights = &self.scene.lights;
         if lights.is_empty() || samples == 0 {
             return Vec3::ZERO;
         }
@@ -510,14 +539,31 @@ impl SecondaryCache<'_> {
             .map(|i| i.irradiance)
     }
 
-    /// A sampler for the secondary cache's own records: their rays are path traced.
+    /// A sampler for the secondary cache's own records: their rays are path traced, and they
+    /// never carry the sky (the hits they serve count it by next-event estimation).
     pub fn sampler<'s>(&self, integrator: Integrator<'s>) -> StratifiedSampler<RecordCaster<'s>> {
         let caster = RecordCaster {
-            integrator,
+            integrator: Integrator {
+                sky_in_cache: false,
+                ..integrator
+            },
             light_samples: self.light_samples,
             secondary: None,
         };
         StratifiedSampler::new(caster, self.params)
+    }
+}
+
+impl RecordCaster<'_> {
+    /// What a record ray that leaves the scene at once sees: the sky's dome if the records
+    /// carry it ([`Integrator::sky_in_cache`]), else nothing (the primary hit's direct light
+    /// counts the sky).
+    fn escaped(&self) -> SampleResult {
+        let sky = self.integrator.scene.lights.sky();
+        let dome = sky
+            .filter(|_| self.integrator.sky_in_cache)
+            .map(|s| s.radiance);
+        SampleResult::escaped(dome.unwrap_or(Vec3::ZERO))
     }
 }
 
@@ -530,8 +576,7 @@ impl RayCaster for RecordCaster<'_> {
         if let Some(secondary) = &self.secondary {
             let traced = Ray::new(origin, ray.direction, 0.0);
             let Some(hit) = scene.intersect(&traced) else {
-                // The sky seen directly is the primary hit's direct light.
-                return SampleResult::escaped(Vec3::ZERO);
+                return self.escaped();
             };
             if let Some(e2) = secondary.irradiance(&hit) {
                 let radiance = self.integrator.record_hit_cached(
@@ -563,7 +608,7 @@ impl RayCaster for RecordCaster<'_> {
             start_light_samples: self.light_samples.max(1),
         };
         match self.integrator.trace(start, &mut rng) {
-            (radiance, None) => SampleResult::escaped(radiance.total()),
+            (_, None) => self.escaped(),
             (radiance, Some(hit)) if hit.front_face => SampleResult::hit(hit.t, radiance.total()),
             (radiance, Some(hit)) => SampleResult::hit_back_face(hit.t, radiance.total()),
         }

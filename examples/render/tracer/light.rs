@@ -195,11 +195,7 @@ impl Lights {
             *last = 1.0;
         }
         let sky = sky.filter(|s| !s.is_black());
-        let sky_share = match (sky.is_some(), emitters.is_empty()) {
-            (false, _) => 0.0,
-            (true, true) => 1.0,
-            (true, false) => 0.5,
-        };
+        let sky_share = sky_share(sky.is_some(), !emitters.is_empty());
         Self {
             triangles: emitters,
             cdf,
@@ -207,6 +203,23 @@ impl Lights {
             slot,
             sky,
             sky_share,
+        }
+    }
+
+    /// The same lights without the sky's dome (its constant radiance); a sun stays. The
+    /// direct light of a receiver whose records carry the dome ([`super::render::RenderSettings::sky_in_cache`]).
+    pub fn without_sky_dome(&self) -> Lights {
+        let sky = self.sky.and_then(|s| {
+            s.sun.map(|sun| Sky {
+                radiance: Vec3::ZERO,
+                sun: Some(sun),
+            })
+        });
+        let sky_share = sky_share(sky.is_some(), !self.triangles.is_empty());
+        Lights {
+            sky,
+            sky_share,
+            ..self.clone()
         }
     }
 
@@ -308,5 +321,15 @@ impl Lights {
         self.sky
             .as_ref()
             .map_or(0.0, |sky| self.sky_share * sky.pdf(direction, normal))
+    }
+}
+
+/// The probability that a light sample goes to the sky: all of them without triangles, half
+/// with.
+fn sky_share(sky: bool, triangles: bool) -> f32 {
+    match (sky, triangles) {
+        (false, _) => 0.0,
+        (true, false) => 1.0,
+        (true, true) => 0.5,
     }
 }

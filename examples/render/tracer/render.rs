@@ -167,6 +167,10 @@ pub struct RenderSettings {
     pub glossy_samples: u32,
     /// Shade record rays diffuse only (`None`: when the scene has glossy materials).
     pub diffuse_only_records: Option<bool>,
+    /// `ic`: records carry the sky's dome ([`Integrator::sky_in_cache`]; `None`: when the
+    /// scene has a sky). The indirect image then holds the cached term, Kd/π · E, dome
+    /// included, so compare it with a path tracer's only with this off.
+    pub sky_in_cache: Option<bool>,
     pub seed: u64,
     /// Tile edge in pixels for the image pass.
     pub tile_size: u32,
@@ -199,6 +203,7 @@ impl RenderSettings {
             light_samples: if ic { 64 } else { 1 },
             glossy_samples: if ic { 64 } else { 0 },
             diffuse_only_records: None,
+            sky_in_cache: None,
             seed: 0,
             tile_size: 16,
             cache: CacheSettings::default(),
@@ -216,6 +221,8 @@ impl RenderSettings {
 pub struct Features {
     /// Records shade their hits diffuse only (the scene has glossy materials).
     pub diffuse_only_records: bool,
+    /// Records carry the sky's dome (the scene has a sky).
+    pub sky_in_cache: bool,
     /// Queries are reprojected to t = 0 (the scene has a moving object).
     pub reprojection: bool,
     /// Last-query reuse (spp > 1).
@@ -333,19 +340,21 @@ pub fn build_cache(scene: &Scene, settings: &RenderSettings) -> IrradianceCache 
 /// The renderer-side parameters that shape records, for cache files
 /// ([`irradiance_cache::persist`]): a cache saved under other values is stale.
 ///
-/// The sampler's cells, diffuse-only records, the path depths and light samples decide what
-/// a record's rays measure; the scene's name and geometry decide where. The seed does not:
+/// The sampler's cells, diffuse-only records, whether records carry the sky, the path depths
+/// and light samples decide what a record's rays measure; the scene's name and geometry decide where. The seed does not:
 /// records with another jitter are as valid.
 pub fn cache_fingerprint(scene: &Scene, settings: &RenderSettings) -> u64 {
     let c = &settings.cache;
     let features = scene.features();
     let diffuse_only = settings.diffuse_only_records.unwrap_or(features.glossy);
+    let sky_in_cache = settings.sky_in_cache.unwrap_or(features.sky);
     let mut fingerprint = UserFingerprint::new()
-        .bytes(b"irradiance-cache example tracer 1")
+        .bytes(b"irradiance-cache example tracer 2")
         .bytes(scene.name.as_bytes())
         .u32(c.polar_cells)
         .u32(c.azimuthal_cells)
         .u32(u32::from(diffuse_only))
+        .u32(u32::from(sky_in_cache))
         .u32(settings.max_depth)
         .u32(settings.rr_depth)
         .u32(c.record_light_samples)
@@ -403,6 +412,7 @@ impl<'a> Renderer<'a> {
                 && settings
                     .diffuse_only_records
                     .unwrap_or(scene_features.glossy),
+            sky_in_cache: ic && settings.sky_in_cache.unwrap_or(scene_features.sky),
             reprojection: ic && scene_features.motion,
             query_reuse: ic && settings.spp > 1,
         };
@@ -427,7 +437,10 @@ impl<'a> Renderer<'a> {
             scene,
             camera,
             settings,
-            integrator: Integrator::new(scene, settings.max_depth, settings.rr_depth),
+            integrator: Integrator {
+                sky_in_cache: features.sky_in_cache,
+                ..Integrator::new(scene, settings.max_depth, settings.rr_depth)
+            },
             cache,
             secondary,
             params,

@@ -92,6 +92,8 @@ pub struct Scene {
     pub static_bvh: Bvh,
     pub moving: Option<MovingObject>,
     pub lights: Lights,
+    /// `lights` without the sky's dome, for `ic` hits whose records carry it.
+    pub lights_without_sky_dome: Lights,
     /// Bounds of the geometry at t = 0, swept over the moving object's motion.
     pub bounds: Aabb,
     pub offset: Offset,
@@ -206,6 +208,7 @@ impl Scene {
             face_normals,
             static_bvh,
             moving,
+            lights_without_sky_dome: lights.without_sky_dome(),
             lights,
             offset: Offset::for_scene_size(bounds.longest_edge()),
             bounds,
