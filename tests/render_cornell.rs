@@ -180,3 +180,32 @@ fn the_secondary_cache_is_deterministic_and_unbiased() {
     let (a, b) = (one.indirect.mean(), plain.indirect.mean());
     assert!(relative_difference(a, b) < 0.03, "{a} vs {b}");
 }
+
+/// Edge refinement (more camera samples where rays through a pixel's corners see different
+/// things) lowers the jittered image's error against a jittered reference and keeps its mean:
+/// the decision uses its own rays, not the samples it refines.
+#[test]
+fn edge_refinement_lowers_the_error_and_keeps_the_mean() {
+    let scene = scene();
+    let jittered = |spp: u32, factor: u32, seed: u64| {
+        let mut s = RenderSettings::new(IntegratorKind::Path);
+        s.spp = spp;
+        s.jitter = Some(true);
+        s.edge_spp_factor = factor;
+        s.seed = seed;
+        render(&scene, &camera(), &s)
+    };
+    let reference = jittered(1024, 1, 100).image;
+    let plain = jittered(16, 1, 1).image;
+    let refined = jittered(16, 8, 1).image;
+    let (e_plain, e_refined) = (
+        plain.relative_rmse(&reference),
+        refined.relative_rmse(&reference),
+    );
+    let mean_error = relative_difference(refined.mean(), reference.mean());
+    println!(
+        "16 spp: error {e_plain:.4} plain, {e_refined:.4} with edges × 8; mean off by {mean_error:.4}"
+    );
+    assert!(e_refined < 0.7 * e_plain, "{e_refined} vs {e_plain}");
+    assert!(mean_error < 0.01, "mean off by {mean_error}");
+}

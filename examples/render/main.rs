@@ -264,6 +264,10 @@ struct Args {
     threads: Option<usize>,
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Camera samples at edge pixels (outlines of emitters and objects), as a multiple of
+    /// --spp, when the samples are jittered; 1 turns it off.
+    #[arg(long, default_value_t = 4)]
+    edge_spp: u32,
     /// Output directory.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -360,6 +364,7 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
     s.jitter = args.jitter.map(Switch::on);
     s.max_depth = args.max_depth;
     s.seed = args.seed;
+    s.edge_spp_factor = args.edge_spp.max(1);
     if let Some(n) = args.light_samples {
         s.light_samples = n;
     }

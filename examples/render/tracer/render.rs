@@ -38,7 +38,7 @@ use super::camera::Camera;
 use super::image::Image;
 use super::integrator::{Integrator, Radiance, RecordCaster, SecondaryCache};
 use super::ray::{Hit, Ray};
-use super::sampling::next_2d;
+use super::sampling::Kronecker;
 use super::scene::Scene;
 
 /// Which integrator renders the image.
@@ -174,6 +174,12 @@ pub struct RenderSettings {
     pub seed: u64,
     /// Tile edge in pixels for the image pass.
     pub tile_size: u32,
+    /// Camera samples at edge pixels, as a multiple of `spp` (1: none extra). A pixel is an
+    /// edge if rays through its four corners see different materials, an emitter and a
+    /// non-emitter, the sky and a surface, or depths more than 10 % apart: the emitter's and
+    /// objects' outlines, which rule a jittered image's error. The test uses its own rays,
+    /// not the pixel's samples, so the refined estimate stays unbiased.
+    pub edge_spp_factor: u32,
     pub cache: CacheSettings,
 }
 
@@ -206,6 +212,7 @@ impl RenderSettings {
             sky_in_cache: None,
             seed: 0,
             tile_size: 16,
+            edge_spp_factor: 4,
             cache: CacheSettings::default(),
         }
     }
@@ -599,21 +606,17 @@ impl<'a> Renderer<'a> {
         Pcg32::new(mix64(self.settings.seed ^ mix64(key)), pass)
     }
 
-    /// Camera sample `index` of a pixel: the pixel centre without jitter, else a
-    /// stratified jitter (√spp × √spp strata when spp is square, uniform otherwise); a
-    /// uniform time in \[0, 1) when the scene moves.
+    /// Camera sample `index` of a pixel: the pixel centre without jitter, else point
+    /// `index` of a randomly shifted Kronecker sequence over the pixel — low-discrepancy for
+    /// any sample count, so 128 spp is as well stratified as 64 or 256 (the shift depends on
+    /// the pixel and the seed only); a uniform time in \[0, 1) when the scene moves.
     fn camera_ray(&self, [x, y]: [u32; 2], index: u32, rng: &mut Pcg32) -> Ray {
         let spp = self.settings.spp;
         let offset = if !self.settings.jitter.unwrap_or(spp > 1) {
             Vec2::splat(0.5)
         } else {
-            let n = spp.isqrt();
-            let u = next_2d(rng);
-            if n * n == spp {
-                (Vec2::new((index % n) as f32, (index / n) as f32) + u) / n as f32
-            } else {
-                u
-            }
+            let sequence = Kronecker::<2>::new(&mut self.pixel_rng([x, y], 9));
+            Vec2::from_array(sequence.point(index))
         };
         let time = if self.scene.moving.is_some() {
             rng.next_f32()
@@ -824,13 +827,43 @@ impl<'a> Renderer<'a> {
         }
     }
 
+    /// Whether rays through the corners of `pixel` see different things
+    /// ([`RenderSettings::edge_spp_factor`]).
+    fn is_edge(&self, [x, y]: [u32; 2]) -> bool {
+        let seen = |dx: u32, dy: u32| {
+            let p = Vec2::new((x + dx) as f32, (y + dy) as f32);
+            let ray = Ray::new(self.camera.pose.eye, self.camera.direction(p), 0.0);
+            self.scene.intersect(&ray).map(|hit| {
+                let emits = hit.front_face && self.scene.material(&hit).is_emissive();
+                (hit.material, emits, hit.t)
+            })
+        };
+        let first = seen(0, 0);
+        [(1, 0), (0, 1), (1, 1)]
+            .iter()
+            .any(|&(dx, dy)| match (first, seen(dx, dy)) {
+                (None, None) => false,
+                (Some((m0, e0, t0)), Some((m, e, t))) => {
+                    m != m0 || e != e0 || (t - t0).abs() > 0.1 * t.min(t0)
+                }
+                _ => true,
+            })
+    }
+
     /// The mean radiance of every pixel of a tile, row-major.
     fn render_tile(&self, worker: &mut Worker<'a>, [x0, y0, x1, y1]: [u32; 4]) -> Vec<Radiance> {
-        let spp = self.settings.spp.max(1);
+        let base_spp = self.settings.spp.max(1);
+        let jittered = self.settings.jitter.unwrap_or(base_spp > 1);
+        let refine = jittered && self.settings.edge_spp_factor > 1;
         let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
         for y in y0..y1 {
             for x in x0..x1 {
                 let pixel = [x, y];
+                let spp = if refine && self.is_edge(pixel) {
+                    base_spp * self.settings.edge_spp_factor
+                } else {
+                    base_spp
+                };
                 let mut rng = self.pixel_rng(pixel, 3);
                 let mut sum = Radiance::default();
                 for i in 0..spp {
