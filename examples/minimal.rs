@@ -65,7 +65,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let eye = Vec3::new(0.0, -6.0, 5.0);
     let pixel_angle = 0.9 / width as f32;
     let mut image = vec![0.0f32; (width * height) as usize];
-    for pass in [CacheMode::Fill, CacheMode::LookupOnly] {
+    for pass in [CacheMode::Fill, CacheMode::ReadOnly] {
         cache.set_mode(pass);
         for y in 0..height {
             for x in 0..width {

@@ -26,19 +26,23 @@ pub enum CacheMode {
     /// inserted.
     #[default]
     Fill = 0,
-    /// Second pass: lookups at a · second-pass multiplier; misses are still sampled and
-    /// inserted.
-    Interpolate = 1,
+    /// Second pass: lookups at a · second-pass multiplier; a miss is sampled and inserted, so
+    /// no full-cost sample is thrown away (the few records it adds fill the first pass's
+    /// holes: jittered samples, points seen in mirrors). Insertion order, and with it the
+    /// cache, then depends on thread timing; use [`ReadOnly`](Self::ReadOnly) for caches
+    /// that must be bit-reproducible.
+    InterpolateAndFill = 1,
     /// Second pass, read-only: lookups at a · multiplier; a miss is sampled and answered but
-    /// not inserted, so the cache does not change.
-    LookupOnly = 2,
+    /// not inserted, so the cache does not change (cache files opened read-only, fly-throughs,
+    /// reproducible renders). Every miss costs a full hemisphere and is discarded.
+    ReadOnly = 2,
 }
 
 impl CacheMode {
     fn from_u8(v: u8) -> Self {
         match v {
-            1 => Self::Interpolate,
-            2 => Self::LookupOnly,
+            1 => Self::InterpolateAndFill,
+            2 => Self::ReadOnly,
             _ => Self::Fill,
         }
     }
@@ -57,7 +61,7 @@ pub enum Outcome {
         /// The interpolation at the query point after the insertion.
         interpolation: Interpolation,
     },
-    /// A miss in [`CacheMode::LookupOnly`]: the sampled irradiance, not stored.
+    /// A miss in [`CacheMode::ReadOnly`]: the sampled irradiance, not stored.
     Sampled {
         /// The (sanitised) irradiance of the estimate.
         irradiance: Vec3,
@@ -130,7 +134,7 @@ impl<I: RecordIndex> Default for Inner<I> {
 /// assert_eq!(second.irradiance(), Vec3::splat(std::f32::consts::PI));
 ///
 /// // Second pass: larger footprints, no more inserts.
-/// cache.set_mode(CacheMode::LookupOnly);
+/// cache.set_mode(CacheMode::ReadOnly);
 /// assert_eq!(cache.stats().records, 1);
 /// ```
 pub struct IrradianceCache<W = Weighting, I = Octree> {
@@ -203,7 +207,9 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     pub fn lookup_accuracy(&self, mode: CacheMode) -> f32 {
         match mode {
             CacheMode::Fill => self.config.accuracy,
-            CacheMode::Interpolate | CacheMode::LookupOnly => self.config.max_lookup_accuracy(),
+            CacheMode::InterpolateAndFill | CacheMode::ReadOnly => {
+                self.config.max_lookup_accuracy()
+            }
         }
     }
 
@@ -299,7 +305,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     }
 
     /// Looks the query up; on a miss, samples with `sampler` (outside any lock) and, unless
-    /// the mode is [`CacheMode::LookupOnly`], inserts the new record.
+    /// the mode is [`CacheMode::ReadOnly`], inserts the new record.
     ///
     /// # Errors
     /// As [`insert`](Self::insert); the sampler is not called for a bad query.
@@ -316,7 +322,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         }
         let estimate = sampler.sample(&point);
         let record = self.prepare(&point, &estimate)?;
-        if mode == CacheMode::LookupOnly {
+        if mode == CacheMode::ReadOnly {
             self.stats.add(Counter::SampledOnly, 1);
             return Ok(Outcome::Sampled {
                 irradiance: record.irradiance,
@@ -339,7 +345,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     /// 1. every query is looked up against the cache as it was before the wave;
     /// 2. the misses are sampled, in parallel with the `rayon` feature — each with a sampler
     ///    from `make_sampler` (one per worker), which must itself be deterministic per point;
-    /// 3. unless the mode is [`CacheMode::LookupOnly`], the new records are inserted one by
+    /// 3. unless the mode is [`CacheMode::ReadOnly`], the new records are inserted one by
     ///    one in the order of `queries` (neighbor clamping is order-dependent, so the order is
     ///    fixed), skipping those that the records inserted before them already cover;
     /// 4. each miss is then answered by interpolating the updated cache.
@@ -368,7 +374,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
                 return Ok(Ok(Outcome::Hit(hit)));
             }
             let record = self.prepare(&point, &sampler.sample(&point))?;
-            if mode == CacheMode::LookupOnly {
+            if mode == CacheMode::ReadOnly {
                 self.stats.add(Counter::SampledOnly, 1);
                 return Ok(Ok(Outcome::Sampled {
                     irradiance: record.irradiance,

@@ -14,8 +14,8 @@ pub struct CacheConfig<W = Weighting> {
     /// The accuracy a (Ward et al. 1988): a record's footprint is a·R'. Smaller means more
     /// records and less error. Default 0.2.
     pub accuracy: f32,
-    /// Multiplier on a for the second pass ([`crate::CacheMode::Interpolate`] and
-    /// [`crate::CacheMode::LookupOnly`]): larger footprints smooth the interpolation once
+    /// Multiplier on a for the second pass ([`crate::CacheMode::InterpolateAndFill`] and
+    /// [`crate::CacheMode::ReadOnly`]): larger footprints smooth the interpolation once
     /// the first pass has filled the cache (the class: 1.1–1.8). Default 1.5.
     pub second_pass_multiplier: f32,
     /// The weight function. Default: [`Weighting::default`] (Tabellion & Lamorlette, 10°).

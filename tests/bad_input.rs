@@ -252,7 +252,7 @@ proptest! {
             .build()
             .unwrap();
         for (q, e, mode) in ops {
-            cache.set_mode(match mode { 0 => CacheMode::Fill, 1 => CacheMode::Interpolate, _ => CacheMode::LookupOnly });
+            cache.set_mode(match mode { 0 => CacheMode::Fill, 1 => CacheMode::InterpolateAndFill, _ => CacheMode::ReadOnly });
             let mut sampler = FixedSampler::new(e);
             if let Ok(outcome) = cache.get_or_insert_with(&q, &mut sampler) {
                 let e = outcome.irradiance();

@@ -164,7 +164,7 @@ fn waves_build_the_same_cache_with_one_or_two_threads() {
                 let outcomes = cache.fill_wave(wave, || |p: &QueryPoint| estimate(p));
                 answers.extend(outcomes.into_iter().map(|o| o.unwrap().irradiance()));
             }
-            cache.set_mode(CacheMode::LookupOnly);
+            cache.set_mode(CacheMode::ReadOnly);
             (cache.records(), answers)
         })
     };

@@ -263,8 +263,8 @@ fn render_ic(scene: &Scene, camera: &Camera, settings: &RenderSettings) -> IcRen
             outcome.expect("first-pass query");
         }
     }
-    cache.set_mode(CacheMode::LookupOnly);
-    let accuracy = cache.lookup_accuracy(CacheMode::LookupOnly);
+    cache.set_mode(CacheMode::ReadOnly);
+    let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
     let shaded: Vec<_> = (0..w * h)
         .into_par_iter()
         .map_init(sampler, |sampler, i| {
@@ -659,7 +659,7 @@ fn coincident_records_stay_finite() {
             assert!(records.iter().all(|r| r.radius == records[0].radius));
             let elliptical = control == ErrorControl::Hessian;
             assert_eq!(records[0].anisotropy.is_some(), elliptical);
-            let accuracy = cache.lookup_accuracy(CacheMode::LookupOnly);
+            let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
             let at = cache.lookup_point(&point, accuracy).expect("covered");
             assert_eq!(at.records_used, 500);
             assert!(at.weight_sum.is_finite() && at.weight_sum > 0.0);
@@ -731,7 +731,7 @@ fn grazing_normals_are_refused_or_bounded() {
         cache
             .insert(&record_point, &estimate)
             .expect("valid insert");
-        let accuracy = cache.lookup_accuracy(CacheMode::LookupOnly);
+        let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
         let limit = max_normal_sine(&weighting, accuracy).asin() as f32;
         for tilt in tilts {
             for azimuth in [0.0_f32, 1.0, 2.5] {
@@ -961,7 +961,7 @@ fn without_the_clamp_extrapolation_leaves_the_bound() {
         (8, 25),
         ErrorControl::SplitSphere,
     );
-    let accuracy = cache.lookup_accuracy(CacheMode::LookupOnly);
+    let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
     let (mut broken, mut worst) = (0, 0.0_f64);
     for i in 0..40 {
         // Towards the wall x = 0, down to 1 mm from it.

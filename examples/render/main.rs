@@ -113,8 +113,9 @@ enum FirstPassArg {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum SecondPassArg {
-    /// Misses are sampled but not stored (deterministic).
-    Lookup,
+    /// Misses are sampled but not stored (deterministic; each miss is a full-cost sample
+    /// thrown away).
+    ReadOnly,
     /// Misses are inserted.
     Insert,
 }
@@ -242,7 +243,7 @@ struct Args {
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=2))]
     passes: u32,
     /// What the second pass does with misses.
-    #[arg(long, value_enum, default_value_t = SecondPassArg::Lookup)]
+    #[arg(long, value_enum, default_value_t = SecondPassArg::Insert)]
     second_pass: SecondPassArg,
     /// Multiplier on a in the second pass [default: the library's, 1.5].
     #[arg(long)]
@@ -452,7 +453,7 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
     };
     c.passes = args.passes;
     c.second_pass = match args.second_pass {
-        SecondPassArg::Lookup => SecondPass::Lookup,
+        SecondPassArg::ReadOnly => SecondPass::ReadOnly,
         SecondPassArg::Insert => SecondPass::Insert,
     };
     if let Some(m) = args.polar {

@@ -6,8 +6,8 @@
 //!   in a [`PixelOrder`], one primary ray through each pixel centre, and queries the cache
 //!   at every hit with a diffuse lobe, in waves of `wave_size` pixels answered by
 //!   [`IrradianceCache::fill_wave`] (deterministic whatever the thread count). The second
-//!   pass renders the image in parallel tiles with the cache in [`CacheMode::LookupOnly`]
-//!   (misses sampled, not stored) or [`CacheMode::Interpolate`] (misses inserted), both
+//!   pass renders the image in parallel tiles with the cache in [`CacheMode::ReadOnly`]
+//!   (misses sampled, not stored) or [`CacheMode::InterpolateAndFill`] (misses inserted), both
 //!   at a · `second_pass_multiplier`.
 //! * **One pass**: the image is shaded while the cache fills, in scanline order — waves of
 //!   `wave_size` pixels, every camera sample queried through `fill_wave` and shaded with the
@@ -53,9 +53,10 @@ pub enum IntegratorKind {
 /// What the second pass may do with misses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SecondPass {
-    /// [`CacheMode::LookupOnly`]: sample misses, never insert (deterministic).
-    Lookup,
-    /// [`CacheMode::Interpolate`]: insert misses.
+    /// [`CacheMode::ReadOnly`]: sample misses, never insert (deterministic, but every miss
+    /// is a full-cost sample thrown away).
+    ReadOnly,
+    /// [`CacheMode::InterpolateAndFill`]: insert misses (the default).
     Insert,
 }
 
@@ -137,7 +138,7 @@ impl Default for CacheSettings {
             azimuthal_cells: params.azimuthal_cells,
             passes: 2,
             first_pass_order: PixelOrder::BestCandidate,
-            second_pass: SecondPass::Lookup,
+            second_pass: SecondPass::Insert,
             wave_size: None,
             readonly: false,
             record_light_samples: 1,
@@ -482,7 +483,7 @@ impl<'a> Renderer<'a> {
         }
         if self.settings.cache.readonly {
             let start = Instant::now();
-            cache.set_mode(CacheMode::LookupOnly);
+            cache.set_mode(CacheMode::ReadOnly);
             self.tiles(&mut output, progress);
             output.timings.image_pass = start.elapsed();
         } else if self.settings.cache.passes >= 2 {
@@ -495,8 +496,8 @@ impl<'a> Renderer<'a> {
 
             let start = Instant::now();
             cache.set_mode(match self.settings.cache.second_pass {
-                SecondPass::Lookup => CacheMode::LookupOnly,
-                SecondPass::Insert => CacheMode::Interpolate,
+                SecondPass::ReadOnly => CacheMode::ReadOnly,
+                SecondPass::Insert => CacheMode::InterpolateAndFill,
             });
             self.tiles(&mut output, progress);
             output.timings.image_pass = start.elapsed();
@@ -595,7 +596,7 @@ impl<'a> Renderer<'a> {
             let outcomes = secondary.fill_wave(wave, || cache.sampler(self.integrator));
             output.cache_errors += outcomes.iter().filter(|o| o.is_err()).count() as u64;
         }
-        secondary.set_mode(CacheMode::LookupOnly);
+        secondary.set_mode(CacheMode::ReadOnly);
         secondary.reset_stats();
         output.timings.overture = start.elapsed();
     }
