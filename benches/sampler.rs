@@ -26,7 +26,7 @@ fn bench_sampler(c: &mut Criterion) {
             azimuthal_cells: n,
             ..StratifiedParams::default()
         };
-        let mut sampler = StratifiedSampler::new(trivial_caster, params);
+        let mut sampler = StratifiedSampler::new(trivial_caster, params).unwrap();
         let mut x = 0.0f32;
         group.bench_with_input(
             BenchmarkId::new("sample", format!("{m}x{n}")),
@@ -38,7 +38,7 @@ fn bench_sampler(c: &mut Criterion) {
                 })
             },
         );
-        let mut grid = HemisphereGrid::new(m, n);
+        let mut grid = HemisphereGrid::new(m, n).unwrap();
         let mut rng = Pcg32::new(1, 1);
         grid.jitter(&QueryPoint::new(Vec3::ZERO, Vec3::Z), &mut rng);
         for cell in grid.cells_mut() {

@@ -302,7 +302,7 @@ fn indirect_irradiance(
     let pixels = (0..w * h)
         .into_par_iter()
         .map_init(
-            || StratifiedSampler::new(caster, params),
+            || StratifiedSampler::new(caster, params).expect("valid sampler parameters"),
             |sampler, i| {
                 let centre = Vec2::new((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
                 let ray = Ray::new(camera.pose.eye, camera.direction(centre), 0.0);
@@ -344,7 +344,7 @@ fn corner_zone(scene: &Scene, camera: &Camera) -> Vec<bool> {
     (0..w * camera.height)
         .into_par_iter()
         .map_init(
-            || StratifiedSampler::new(distance, params),
+            || StratifiedSampler::new(distance, params).expect("valid sampler parameters"),
             |sampler, i| {
                 let centre = Vec2::new((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
                 let ray = Ray::new(camera.pose.eye, camera.direction(centre), 0.0);

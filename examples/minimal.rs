@@ -58,7 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bounds = Aabb::new(Vec3::new(-4.0, -4.0, 0.0), Vec3::new(4.0, 4.0, 2.0));
     let cache = IrradianceCache::builder(bounds).accuracy(0.25).build()?;
     let caster = |ray: &SampleRay| scene.trace(ray);
-    let mut sampler = StratifiedSampler::new(caster, StratifiedParams::default());
+    let mut sampler = StratifiedSampler::new(caster, StratifiedParams::default())?;
 
     // A camera above the ground looking down; 48 × 24 "pixels".
     let (width, height) = (48u32, 24u32);

@@ -249,12 +249,34 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         query: &Q,
     ) -> Result<Option<Interpolation>, QueryError> {
         let point = QueryPoint::from_query(query)?;
-        Ok(self.lookup_point(&point, self.lookup_accuracy(self.mode())))
+        Ok(self.lookup_checked(&point, self.lookup_accuracy(self.mode())))
     }
 
-    /// Interpolates at a sanitised point with an explicit accuracy, clamped to
-    /// (0, [`CacheConfig::max_lookup_accuracy`]] (records are indexed for that support).
-    pub fn lookup_point(&self, point: &QueryPoint, accuracy: f32) -> Option<Interpolation> {
+    /// Interpolates at a point with an explicit accuracy, clamped to at most
+    /// [`CacheConfig::max_lookup_accuracy`] (records are indexed for that support).
+    ///
+    /// The point is checked and sanitised like [`lookup`](Self::lookup)'s query
+    /// ([`QueryPoint::from_query`]), so a hand-built point with a non-unit normal is
+    /// normalised.
+    ///
+    /// # Errors
+    /// [`QueryError`] for a non-finite position or a degenerate normal;
+    /// [`QueryError::InvalidAccuracy`] for an accuracy that is NaN, infinite, zero or negative.
+    pub fn lookup_point(
+        &self,
+        point: &QueryPoint,
+        accuracy: f32,
+    ) -> Result<Option<Interpolation>, QueryError> {
+        let point = QueryPoint::from_query(point)?;
+        if !(accuracy.is_finite() && accuracy > 0.0) {
+            return Err(QueryError::InvalidAccuracy);
+        }
+        Ok(self.lookup_checked(&point, accuracy))
+    }
+
+    /// [`lookup_point`](Self::lookup_point) for a point from [`QueryPoint::from_query`] and
+    /// a positive accuracy.
+    fn lookup_checked(&self, point: &QueryPoint, accuracy: f32) -> Option<Interpolation> {
         let accuracy = accuracy.min(self.config.max_lookup_accuracy());
         let result = interpolate(&self.inner.read().store, &self.config, point, accuracy);
         self.count_lookup(result.is_some());
@@ -311,7 +333,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         let point = QueryPoint::from_query(query)?;
         let mode = self.mode();
         let accuracy = self.lookup_accuracy(mode);
-        if let Some(hit) = self.lookup_point(&point, accuracy) {
+        if let Some(hit) = self.lookup_checked(&point, accuracy) {
             return Ok(Outcome::Hit(hit));
         }
         let estimate = sampler.sample(&point);
@@ -364,7 +386,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         // Steps 1–2: look up, and sample the misses.
         let first = |sampler: &mut S, query: &Q| -> Result<Result<Outcome, Record>, CacheError> {
             let point = QueryPoint::from_query(query)?;
-            if let Some(hit) = self.lookup_point(&point, accuracy) {
+            if let Some(hit) = self.lookup_checked(&point, accuracy) {
                 return Ok(Ok(Outcome::Hit(hit)));
             }
             let record = self.prepare(&point, &sampler.sample(&point))?;

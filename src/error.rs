@@ -9,6 +9,9 @@ pub enum QueryError {
     NonFinitePosition,
     /// The normal is zero or not finite.
     DegenerateNormal,
+    /// The accuracy given to [`crate::IrradianceCache::lookup_point`] is not finite and
+    /// positive.
+    InvalidAccuracy,
 }
 
 impl fmt::Display for QueryError {
@@ -16,6 +19,7 @@ impl fmt::Display for QueryError {
         f.write_str(match self {
             Self::NonFinitePosition => "query position is not finite",
             Self::DegenerateNormal => "query normal is zero or not finite",
+            Self::InvalidAccuracy => "lookup accuracy is not finite and positive",
         })
     }
 }
@@ -107,6 +111,8 @@ pub enum ConfigError {
     },
     /// A weight-function parameter is out of range.
     InvalidWeight(&'static str),
+    /// A hemisphere sampler parameter is out of range (the text says which).
+    InvalidSampler(&'static str),
 }
 
 impl fmt::Display for ConfigError {
@@ -122,6 +128,7 @@ impl fmt::Display for ConfigError {
                 "spacing limits must be finite, positive and min <= max, got [{min}, {max}]"
             ),
             Self::InvalidWeight(what) => write!(f, "invalid weight parameter: {what}"),
+            Self::InvalidSampler(what) => write!(f, "invalid sampler parameter: {what}"),
         }
     }
 }

@@ -1,6 +1,22 @@
-//! Small geometric helpers: an axis-aligned box and a tangent frame.
+//! Small geometric helpers: an axis-aligned box, the support test and a tangent frame.
 
 use glam::Vec3;
+
+use crate::error::ConfigError;
+use crate::index::squared_norm;
+
+/// Whether `p` lies strictly inside the sphere (`center`, `radius`): ‖p − c‖² < r², with the
+/// differences, squares and the sum (x, y, z in this order) in `f64`.
+///
+/// The one rule for "inside a record's support" everywhere: the record store's candidate
+/// test, every built-in weight, the brute-force index and the octrees' box tests (a box
+/// holding such a point always passes them), so all indices agree at the border. `f64` is
+/// exact for the differences and squares of ordinary `f32` inputs and does not overflow.
+#[inline]
+pub fn in_support(center: Vec3, radius: f32, p: Vec3) -> bool {
+    let r = f64::from(radius);
+    squared_norm(p.as_dvec3() - center.as_dvec3()) < r * r
+}
 
 /// An axis-aligned bounding box, `min <= max` on every axis when valid.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -13,10 +29,29 @@ pub struct Aabb {
 
 impl Aabb {
     /// A box from two corners (the order of the coordinates does not matter).
+    ///
+    /// A NaN coordinate in either corner makes that axis NaN in both corners, so the box is
+    /// not [valid](Self::is_valid) and the cache refuses it ([`ConfigError::InvalidBounds`]);
+    /// `f32::min`/`max` would silently drop it and make another box. Use
+    /// [`try_new`](Self::try_new) for the error right away.
     pub fn new(a: Vec3, b: Vec3) -> Self {
+        let nan = a.is_nan_mask() | b.is_nan_mask();
         Self {
-            min: a.min(b),
-            max: a.max(b),
+            min: Vec3::select(nan, Vec3::NAN, a.min(b)),
+            max: Vec3::select(nan, Vec3::NAN, a.max(b)),
+        }
+    }
+
+    /// [`new`](Self::new), checked: finite corners (the order does not matter).
+    ///
+    /// # Errors
+    /// [`ConfigError::InvalidBounds`] if a coordinate is NaN or infinite.
+    pub fn try_new(a: Vec3, b: Vec3) -> Result<Self, ConfigError> {
+        let b = Self::new(a, b);
+        if b.is_valid() {
+            Ok(b)
+        } else {
+            Err(ConfigError::InvalidBounds)
         }
     }
 
@@ -35,11 +70,13 @@ impl Aabb {
         }
     }
 
-    /// This box grown to hold `p`.
+    /// This box grown to hold `p` (a NaN coordinate of `p` makes that axis NaN, as in
+    /// [`new`](Self::new)).
     pub fn including(self, p: Vec3) -> Self {
+        let nan = p.is_nan_mask() | self.min.is_nan_mask();
         Self {
-            min: self.min.min(p),
-            max: self.max.max(p),
+            min: Vec3::select(nan, Vec3::NAN, self.min.min(p)),
+            max: Vec3::select(nan, Vec3::NAN, self.max.max(p)),
         }
     }
 
@@ -80,12 +117,13 @@ impl Aabb {
         p.distance_squared(closest)
     }
 
-    /// Whether the sphere touches the box (closed test: touching counts). Computed in `f64`,
-    /// so radii and distances beyond √f32::MAX do not overflow into "everything touches".
+    /// Whether the sphere touches the box (closed test: touching counts). Computed in `f64`
+    /// like [`in_support`], so radii and distances beyond √f32::MAX do not overflow into
+    /// "everything touches".
     pub fn intersects_sphere(&self, center: Vec3, radius: f32) -> bool {
         let closest = center.clamp(self.min, self.max);
-        let d = (center.as_dvec3() - closest.as_dvec3()).length_squared();
-        d <= f64::from(radius) * f64::from(radius)
+        let r = f64::from(radius);
+        squared_norm(center.as_dvec3() - closest.as_dvec3()) <= r * r
     }
 }
 

@@ -14,20 +14,39 @@
 //!    for pairs involving the newest record.
 //!
 //! Clamping uses the unclamped R, never R'. Influence regions only shrink, so a pair that
-//! stops overlapping is no longer constrained and the propagation always terminates (each
-//! step strictly lowers some R to a sum of distances along a path of overlapping records).
+//! stops overlapping is no longer constrained.
+//!
+//! # Bounded work
+//! Steps 2–3 are a shortest-path relaxation from the new record (Dijkstra's order): records
+//! are finalised in increasing order of their new R, each is re-clamped **at most once per
+//! insertion** and queries its neighbours once. A bound Rₓ ≤ R_s + d only ever rises along a
+//! path (d ≥ 0), so a finalised record cannot be lowered again.
+//!
+//! Near-coincident records would still cost one neighbour query each (n² work for n records
+//! at one spot). Records within θ = 2⁻¹² R'ⱼ of the new record j that shrink are therefore set
+//! to Rⱼ itself (at most θ below the triangle bound Rⱼ + d) and need no query of their own:
+//! every record they overlap is found by one query around j, grown to cover their regions,
+//! and gets Rₓ ≤ Rⱼ + max(0, d − 2θ − 2·10⁻⁶ d), which no longer exceeds Rⱼ + ‖pₖ − pₓ‖ for
+//! any of them (‖pₖ − pₓ‖ ≥ d − θ, the extra margin covers f32 rounding). Without
+//! near-coincident records the bounds are exactly Rⱼ + d.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 use crate::index::RecordIndex;
 use crate::record::{Record, RecordId};
 use crate::spacing::reclamp;
 use crate::store::RecordStore;
 
+/// Records closer than this fraction of the new record's R' count as near-coincident.
+pub const NEAR_COINCIDENT: f32 = 1.0 / 4096.0;
+
 /// What neighbor clamping changed for one insertion.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ClampReport {
     /// Whether the new record's R was lowered by a neighbour (step 1).
     pub new_record_clamped: bool,
-    /// How many times an existing record's R was lowered (steps 2–3).
+    /// How many existing records had their R lowered (steps 2–3); each at most once.
     pub reclamps: u64,
 }
 
@@ -35,7 +54,55 @@ pub struct ClampReport {
 #[derive(Clone, Debug, Default)]
 pub struct ClampScratch {
     neighbors: Vec<RecordId>,
-    worklist: Vec<RecordId>,
+    near: Vec<RecordId>,
+    /// (tentative R bits, id): R ≥ 0, so the bits order like the values.
+    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    /// Per record: the generation of its tentative bound, the bound, and whether it is final.
+    tentative: Vec<(u32, f32, bool)>,
+    generation: u32,
+}
+
+impl ClampScratch {
+    /// Starts a new insertion over `len` records.
+    fn begin(&mut self, len: usize) {
+        self.heap.clear();
+        self.near.clear();
+        if self.tentative.len() < len {
+            self.tentative.resize(len, (0, 0.0, false));
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.tentative.fill((0, 0.0, false));
+            self.generation = 1;
+        }
+    }
+
+    fn finalise(&mut self, id: RecordId) {
+        let entry = &mut self.tentative[id.index()];
+        *entry = (self.generation, entry.1, true);
+    }
+
+    /// Lowers the tentative bound of `id` (current R `current`) to `limit` if that is
+    /// smaller, and queues it.
+    fn relax(&mut self, id: RecordId, current: f32, limit: f32) {
+        // + 0.0 turns −0.0 into +0.0, so the heap's bits order like the values.
+        let limit = limit.max(0.0) + 0.0;
+        let entry = &mut self.tentative[id.index()];
+        let best = if entry.0 == self.generation {
+            if entry.2 {
+                return;
+            }
+            entry.1.min(current)
+        } else {
+            current
+        };
+        // `!(a < b)` also refuses NaN.
+        if !(limit < best) {
+            return;
+        }
+        *entry = (self.generation, limit, false);
+        self.heap.push(Reverse((limit.to_bits(), id.0)));
+    }
 }
 
 /// Step 1: lowers `record.radius_unclamped` to min over overlapping k of Rₖ + ‖p − pₖ‖ and
@@ -65,8 +132,9 @@ pub fn clamp_new_record<I: RecordIndex>(
 }
 
 /// Steps 2–3: from record `start`, lowers every overlapping neighbour k to
-/// Rₖ = min(Rₖ, R_start + ‖p_start − pₖ‖), and continues from every record that shrank.
-/// Returns the number of reductions.
+/// Rₖ = min(Rₖ, R_start + ‖p_start − pₖ‖), and continues from every record that shrank, in
+/// Dijkstra's order (see the module docs). Returns the number of records lowered; each is
+/// lowered at most once.
 pub fn propagate<I: RecordIndex>(
     store: &mut RecordStore<I>,
     start: RecordId,
@@ -75,28 +143,84 @@ pub fn propagate<I: RecordIndex>(
     scratch: &mut ClampScratch,
 ) -> u64 {
     let mut reclamps = 0;
-    scratch.worklist.clear();
-    scratch.worklist.push(start);
-    while let Some(x) = scratch.worklist.pop() {
-        let source = store.records()[x.index()];
+    scratch.begin(store.len());
+    scratch.finalise(start);
+    let source = store.records()[start.index()];
+    let r_start = source.radius_unclamped;
+    let theta = NEAR_COINCIDENT * source.radius;
+    let mut neighbors = std::mem::take(&mut scratch.neighbors);
+    store.overlapping(
+        source.position,
+        influence(&source),
+        influence,
+        &mut neighbors,
+    );
+
+    // Near-coincident records that shrink: set to R_start, final, no query of their own.
+    let mut reach = influence(&source);
+    for &k in &neighbors {
+        let record = store.record_mut(k);
+        let d = source.position.distance(record.position);
+        if k != start && d <= theta && r_start < record.radius_unclamped {
+            reclamp(record, r_start, gradient_scaling);
+            reclamps += 1;
+            scratch.near.push(k);
+            reach = reach.max(d + influence(record));
+        }
+    }
+    for i in 0..scratch.near.len() {
+        let k = scratch.near[i];
+        scratch.finalise(k);
+    }
+    let slack = !scratch.near.is_empty();
+    if slack && reach > influence(&source) {
+        // One query that holds every neighbour of the near-coincident records.
+        let grown = reach * (1.0 + 1e-6);
+        store.overlapping(source.position, grown, influence, &mut neighbors);
+    }
+    for &x in &neighbors {
+        let record = &store.records()[x.index()];
+        let d = source.position.distance(record.position);
+        let limit = if slack {
+            let reduced = f64::from(d) - 2.0 * f64::from(theta) - 2e-6 * f64::from(d);
+            r_start + reduced.max(0.0) as f32
+        } else {
+            r_start + d
+        };
+        scratch.relax(x, record.radius_unclamped, limit);
+    }
+
+    // Dijkstra: finalise the smallest tentative bound, then relax its neighbours.
+    while let Some(Reverse((bits, id))) = scratch.heap.pop() {
+        let x = RecordId(id);
+        let limit = f32::from_bits(bits);
+        let (generation, best, done) = scratch.tentative[x.index()];
+        if done || generation != scratch.generation || best.to_bits() != bits {
+            continue; // stale entry
+        }
+        scratch.finalise(x);
+        let record = store.record_mut(x);
+        if !reclamp(record, limit, gradient_scaling) {
+            continue;
+        }
+        reclamps += 1;
+        let source = *record;
         store.overlapping(
             source.position,
             influence(&source),
             influence,
-            &mut scratch.neighbors,
+            &mut neighbors,
         );
-        for &y in &scratch.neighbors {
+        for &y in &neighbors {
             if y == x {
                 continue;
             }
-            let target = store.record_mut(y);
+            let target = &store.records()[y.index()];
             let limit = source.radius_unclamped + source.position.distance(target.position);
-            if reclamp(target, limit, gradient_scaling) {
-                reclamps += 1;
-                scratch.worklist.push(y);
-            }
+            scratch.relax(y, target.radius_unclamped, limit);
         }
     }
+    scratch.neighbors = neighbors;
     reclamps
 }
 

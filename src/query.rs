@@ -59,12 +59,14 @@ pub struct QueryPoint {
 }
 
 impl QueryPoint {
-    /// A query with only a position and a normal (normalised here; a zero normal stays zero
-    /// and is rejected by the cache).
+    /// A query with only a position and a normal, normalised here after dividing by its
+    /// largest component, so huge (1e30), tiny (1e-30) and subnormal normals keep their
+    /// direction. A zero, NaN or infinite normal becomes zero and is rejected by the cache
+    /// ([`QueryError::DegenerateNormal`]).
     pub fn new(position: Vec3, normal: Vec3) -> Self {
         Self {
             position,
-            normal: normal.normalize_or_zero(),
+            normal: unit_normal(normal).unwrap_or(Vec3::ZERO),
             projected_pixel_size: None,
             pixel: None,
             shader_id: None,
@@ -100,7 +102,8 @@ impl QueryPoint {
     ///
     /// # Errors
     /// * [`QueryError::NonFinitePosition`] if a coordinate is NaN or infinite;
-    /// * [`QueryError::DegenerateNormal`] if the normal is zero, tiny or not finite.
+    /// * [`QueryError::DegenerateNormal`] if the normal is zero or not finite (any other
+    ///   normal, however small or large, is rescaled).
     ///
     /// # Sanitisation
     /// The normal is normalised. A projected pixel size that is not positive and finite, and

@@ -7,7 +7,7 @@
 use glam::{DVec3, Vec3};
 
 use crate::error::CacheError;
-use crate::geometry::Aabb;
+use crate::geometry::{Aabb, in_support};
 use crate::index::{Octree, RecordIndex};
 use crate::query::QueryPoint;
 use crate::record::{GradientTerms, Record, RecordId};
@@ -28,9 +28,10 @@ pub struct Interpolation {
 #[derive(Clone, Debug)]
 pub struct RecordStore<I = Octree> {
     records: Vec<Record>,
-    /// Per record, its position and the square of the support radius it was indexed with:
-    /// 16 bytes that reject most of the candidates an index proposes without touching the
-    /// 150-byte record. Radii only shrink later, so the bound stays conservative.
+    /// Per record, its position and the support radius it was indexed with: 16 bytes that
+    /// reject most of the candidates an index proposes without touching the 150-byte record
+    /// ([`in_support`], the rule the octree's box tests agree with). Radii only shrink
+    /// later, so the bound stays conservative.
     keys: Vec<(Vec3, f32)>,
     index: I,
     /// Per-record stamps that deduplicate the candidates of one sphere search.
@@ -102,8 +103,7 @@ impl<I: RecordIndex> RecordStore<I> {
             .ok_or(CacheError::Full)?;
         let id = RecordId(id);
         self.index.insert(id, record.position, support_radius);
-        self.keys
-            .push((record.position, support_radius * support_radius));
+        self.keys.push((record.position, support_radius));
         self.records.push(record);
         self.stamps.push(0);
         Ok(id)
@@ -124,10 +124,10 @@ impl<I: RecordIndex> RecordStore<I> {
         mut f: impl FnMut(RecordId, &Record, f32),
     ) {
         self.index.visit_point(point.position, |id| {
-            let (center, support_squared) = self.keys[id.index()];
+            let (center, support) = self.keys[id.index()];
             // Outside the support sphere every weight is 0 (a lookup's accuracy never
             // exceeds the one records were indexed for).
-            if !(point.position.distance_squared(center) < support_squared) {
+            if !in_support(center, support, point.position) {
                 return;
             }
             let record = &self.records[id.index()];

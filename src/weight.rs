@@ -7,6 +7,10 @@
 //! [`Record::relative_distance`], so every weight also honours the ellipse of a
 //! Hessian-based record (the table writes the spherical case).
 //!
+//! "Inside the footprint" is [`crate::geometry::in_support`] with radius a·R' for every
+//! built-in weight: the same `f64` test the record store and the octrees use, so no index
+//! sees a record another one misses.
+//!
 //! | weight | formula | at the border |
 //! |---|---|---|
 //! | [`Ward`] (1988) | w = 1/ε, ε = ‖p−pᵢ‖/R' + √(1 − n·nᵢ), used if ε < a | 1/a: a step |
@@ -16,6 +20,7 @@
 //! Implement [`WeightFunction`] to plug in your own.
 
 use crate::error::ConfigError;
+use crate::geometry::in_support;
 use crate::query::QueryPoint;
 use crate::record::Record;
 
@@ -80,10 +85,9 @@ impl WeightFunction for Ward {
     #[inline]
     fn weight(&self, record: &Record, point: &QueryPoint, accuracy: f32) -> f32 {
         let cos = point.normal.dot(record.normal);
-        let distance_squared = point.position.distance_squared(record.position);
         let footprint = accuracy * record.radius;
         // Cheap rejections first: most candidates an index proposes fail one of these.
-        if cos <= 0.0 || !(distance_squared < footprint * footprint) {
+        if !(cos > 0.0) || !in_support(record.position, footprint, point.position) {
             return 0.0;
         }
         let epsilon = record.relative_distance(point.position) + (1.0 - cos).max(0.0).sqrt();
@@ -139,9 +143,8 @@ impl WeightFunction for TabellionLamorlette {
     #[inline]
     fn weight(&self, record: &Record, point: &QueryPoint, accuracy: f32) -> f32 {
         let cos = point.normal.dot(record.normal);
-        let distance_squared = point.position.distance_squared(record.position);
         let footprint = accuracy * record.radius;
-        if cos <= 0.0 || !(distance_squared < footprint * footprint) {
+        if !(cos > 0.0) || !in_support(record.position, footprint, point.position) {
             return 0.0;
         }
         let position_term = record.relative_distance(point.position) / accuracy;
@@ -199,9 +202,8 @@ impl WeightFunction for HatProduct {
     #[inline]
     fn weight(&self, record: &Record, point: &QueryPoint, accuracy: f32) -> f32 {
         let cos = point.normal.dot(record.normal);
-        let distance_squared = point.position.distance_squared(record.position);
         let footprint = accuracy * record.radius;
-        if cos <= 0.0 || !(distance_squared < footprint * footprint) {
+        if !(cos > 0.0) || !in_support(record.position, footprint, point.position) {
             return 0.0;
         }
         let distance_hat = 1.0 - record.relative_distance(point.position) / accuracy;

@@ -79,7 +79,7 @@ fn sample_mesh(occluder: &Occluder, p: DVec3, m: u32, n: u32, seed: u64) -> (f64
         seed,
         ..StratifiedParams::default()
     };
-    let mut sampler = StratifiedSampler::new(occluder.caster(), params);
+    let mut sampler = StratifiedSampler::new(occluder.caster(), params).unwrap();
     sampler.sample(&QueryPoint::new(p.as_vec3(), Vec3::Z));
     let grid = sampler.grid();
     let values: Vec<f64> = grid
@@ -188,7 +188,7 @@ fn hessian_records_take_their_radii_from_the_closed_form_eigenvalues() {
         hessian: true,
         ..StratifiedParams::default()
     };
-    let mut sampler = StratifiedSampler::new(occluder.caster(), params);
+    let mut sampler = StratifiedSampler::new(occluder.caster(), params).unwrap();
     let point = QueryPoint::new(Vec3::ZERO, Vec3::Z);
     let estimate = sampler.sample(&point);
     let cache = IrradianceCache::builder(Aabb::new(Vec3::splat(-5.0), Vec3::splat(5.0)))

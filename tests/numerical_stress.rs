@@ -118,7 +118,7 @@ fn extrapolation_bound(cache: &IrradianceCache, point: &QueryPoint, accuracy: f3
 /// [`check_bounded`].
 fn check_lookup_at(cache: &IrradianceCache, query: &QueryPoint, position: Vec3, accuracy: f32) {
     let near = QueryPoint { position, ..*query };
-    if let Some(i) = cache.lookup_point(&near, accuracy) {
+    if let Some(i) = cache.lookup_point(&near, accuracy).unwrap() {
         check_bounded(cache, &near, accuracy, i.irradiance);
     }
 }
@@ -169,7 +169,7 @@ impl<C> PixelSeeded<C> {
     fn new(caster: C, cells: (u32, u32), control: ErrorControl) -> Self {
         Self {
             caster,
-            grid: HemisphereGrid::new(cells.0, cells.1),
+            grid: HemisphereGrid::new(cells.0, cells.1).unwrap(),
             hessian: control == ErrorControl::Hessian,
         }
     }
@@ -567,7 +567,10 @@ fn analytic_run(
     let answers = probes
         .iter()
         .map(|p| {
-            let e = cache.lookup_point(p, accuracy).map(|i| i.irradiance);
+            let e = cache
+                .lookup_point(p, accuracy)
+                .unwrap()
+                .map(|i| i.irradiance);
             if let Some(e) = e {
                 check_bounded(&cache, p, accuracy, e);
             }
@@ -659,7 +662,10 @@ fn coincident_records_stay_finite() {
             let elliptical = control == ErrorControl::Hessian;
             assert_eq!(records[0].anisotropy.is_some(), elliptical);
             let accuracy = cache.lookup_accuracy(CacheMode::LookupOnly);
-            let at = cache.lookup_point(&point, accuracy).expect("covered");
+            let at = cache
+                .lookup_point(&point, accuracy)
+                .unwrap()
+                .expect("covered");
             assert_eq!(at.records_used, 500);
             assert!(at.weight_sum.is_finite() && at.weight_sum > 0.0);
             let e = records[0].irradiance;
@@ -672,6 +678,7 @@ fn coincident_records_stay_finite() {
                 };
                 let i = cache
                     .lookup_point(&near, accuracy)
+                    .unwrap()
                     .expect("inside the footprint");
                 check_bounded(&cache, &near, accuracy, i.irradiance);
             }
@@ -740,7 +747,7 @@ fn grazing_normals_are_refused_or_bounded() {
                     normal,
                     ..record_point
                 };
-                match cache.lookup_point(&q, accuracy) {
+                match cache.lookup_point(&q, accuracy).unwrap() {
                     Some(i) => {
                         assert!(tilt < limit * 1.001, "{weighting:?}: weight at {tilt} rad");
                         check_bounded(&cache, &q, accuracy, i.irradiance);
@@ -804,7 +811,7 @@ fn escaping_rays_give_rmax_records() {
             hessian,
             ..StratifiedParams::default()
         };
-        let mut sampler = StratifiedSampler::new(sky, params);
+        let mut sampler = StratifiedSampler::new(sky, params).unwrap();
         for i in 0..20 {
             let q =
                 QueryPoint::new(Vec3::new(0.2 * i as f32, 1.0, 0.0), Vec3::Z).with_pixel_size(0.05);
@@ -979,7 +986,7 @@ fn without_the_clamp_extrapolation_leaves_the_bound() {
                 position: r.position + direction * (0.99 * accuracy * r.radius),
                 ..QueryPoint::new(r.position, r.normal)
             };
-            if let Some(i) = cache.lookup_point(&p, accuracy) {
+            if let Some(i) = cache.lookup_point(&p, accuracy).unwrap() {
                 let bound = extrapolation_bound(&cache, &p, accuracy);
                 worst = worst.max((i.irradiance.as_dvec3() / bound).max_element());
             }

@@ -25,7 +25,9 @@ fn sample(
     azimuthal: u32,
     seed: u64,
 ) -> HemisphereEstimate {
-    StratifiedSampler::new(caster, params(polar, azimuthal, seed)).sample(&point)
+    StratifiedSampler::new(caster, params(polar, azimuthal, seed))
+        .unwrap()
+        .sample(&point)
 }
 
 #[test]

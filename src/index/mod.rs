@@ -18,7 +18,7 @@ pub use brute_force::BruteForce;
 pub use octree::{Octree, OctreeParams};
 pub use single_reference::SingleReferenceOctree;
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::geometry::Aabb;
 use crate::record::RecordId;
@@ -52,18 +52,79 @@ pub trait RecordIndex: Clone + Send + Sync {
     fn memory_bytes(&self) -> usize;
 }
 
+/// A node box of the octrees, in `f64`: finer than any `f32` coordinate a record or a query
+/// has, so point-in-box and sphere-box tests are exact comparisons of `f32` inputs with the
+/// box's corners.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Cube {
+    min: DVec3,
+    max: DVec3,
+}
+
+impl Cube {
+    fn center(&self) -> DVec3 {
+        0.5 * (self.min + self.max)
+    }
+
+    fn edge(&self) -> f64 {
+        self.max.x - self.min.x
+    }
+
+    fn contains(&self, p: Vec3) -> bool {
+        let p = p.as_dvec3();
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
+    fn contains_sphere(&self, center: Vec3, radius: f32) -> bool {
+        let (c, r) = (center.as_dvec3(), f64::from(radius));
+        (c - r).cmpge(self.min).all() && (c + r).cmple(self.max).all()
+    }
+
+    /// Whether the sphere touches the box (closed): ‖c − closest‖² ≤ r² with the arithmetic
+    /// of [`crate::geometry::in_support`], so a box holding a point inside a record's support
+    /// always passes (|c − closest| ≤ |c − p| per axis, and rounding is monotone).
+    fn intersects_sphere(&self, center: Vec3, radius: f32) -> bool {
+        let c = center.as_dvec3();
+        let closest = c.clamp(self.min, self.max);
+        let r = f64::from(radius);
+        squared_norm(c - closest) <= r * r
+    }
+
+    /// This box grown by `margin` on every side.
+    fn grown(&self, margin: f64) -> Self {
+        Self {
+            min: self.min - margin,
+            max: self.max + margin,
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        self.min.is_finite() && self.max.is_finite()
+    }
+
+    /// The box rounded to `f32` (for display and the public `bounds()`).
+    fn to_aabb(self) -> Aabb {
+        Aabb {
+            min: self.min.as_vec3(),
+            max: self.max.as_vec3(),
+        }
+    }
+}
+
 /// Index of the octant of `p` relative to `center`: bit 0 set for x ≥ centre, bit 1 for y,
 /// bit 2 for z.
 #[inline]
-fn octant(center: Vec3, p: Vec3) -> usize {
+fn octant(center: DVec3, p: Vec3) -> usize {
+    let p = p.as_dvec3();
     (p.x >= center.x) as usize
         | ((p.y >= center.y) as usize) << 1
         | ((p.z >= center.z) as usize) << 2
 }
 
-/// The cube of octant `i` of `bounds` (a cube).
+/// The cube of octant `i` of `bounds` (a cube): split at [`Cube::center`], so the point
+/// [`octant`] sends to child `i` lies in it.
 #[inline]
-fn child_bounds(bounds: &Aabb, i: usize) -> Aabb {
+fn child_bounds(bounds: &Cube, i: usize) -> Cube {
     let c = bounds.center();
     let pick = |bit: usize, axis: usize| {
         if i & bit != 0 {
@@ -75,53 +136,72 @@ fn child_bounds(bounds: &Aabb, i: usize) -> Aabb {
     let (x0, x1) = pick(1, 0);
     let (y0, y1) = pick(2, 1);
     let (z0, z1) = pick(4, 2);
-    Aabb {
-        min: Vec3::new(x0, y0, z0),
-        max: Vec3::new(x1, y1, z1),
+    Cube {
+        min: DVec3::new(x0, y0, z0),
+        max: DVec3::new(x1, y1, z1),
     }
 }
 
 /// A root cube for `bounds`: edge 2e with e the smallest power of two ≥ the longest edge,
 /// corners on the grid of multiples of e.
-///
-/// With power-of-two edges on an aligned grid, every child box, and the boxes after the root
-/// doubles ([`grow_towards`]), are computed exactly, so insertion and lookup always agree on
-/// which node holds a point.
-fn root_cube(bounds: Aabb) -> Aabb {
-    let bounds = if bounds.is_valid() {
+fn root_cube(bounds: Aabb) -> Cube {
+    let bounds = if bounds.is_valid() && bounds.extent().is_finite() {
         bounds
     } else {
         Aabb::cube(Vec3::ZERO, 1.0)
     };
-    let longest = bounds.longest_edge().max(1e-6);
-    let mut e = longest.log2().ceil().exp2();
-    while e < longest {
-        e *= 2.0;
-    }
-    let min = (bounds.min / e).floor() * e;
-    Aabb {
+    let longest = f64::from(bounds.longest_edge()).max(1e-6);
+    let e = longest.log2().ceil().exp2();
+    let e = if e < longest { 2.0 * e } else { e };
+    let min = (bounds.min.as_dvec3() / e).floor() * e;
+    Cube {
         min,
-        max: min + Vec3::splat(2.0 * e),
+        max: min + DVec3::splat(2.0 * e),
     }
 }
 
-/// Doubles `root` (a cube) towards `target`: returns the grown cube and the octant the old
-/// cube occupies in it.
-fn grow_towards(root: &Aabb, target: Vec3) -> (Aabb, usize) {
-    let edge = root.extent().x;
+/// Doubles `root` (a cube) towards the sphere (`center`, `radius`): the grown cube and the
+/// octant the old cube occupies in it, or `None` if the grown cube's child in that octant
+/// would not be the old cube bit for bit.
+///
+/// On an axis where the sphere sticks out, the cube grows that way; on the others it grows so
+/// that its corner stays on the grid of multiples of its edge (towards zero), which keeps the
+/// corners exact in `f64`. Every node box is computed by halving from the root, by insertion
+/// and lookup alike, so they agree on every path as long as the old root is exactly the new
+/// root's child: checked here instead of assumed.
+fn grow_towards(root: &Cube, center: Vec3, radius: f32) -> Option<(Cube, usize)> {
+    let edge = root.edge();
+    let (c, r) = (center.as_dvec3(), f64::from(radius));
     let mut min = root.min;
     let mut max = root.max;
     let mut old_octant = 0;
+    let middle = root.center();
     for axis in 0..3 {
-        if target[axis] < root.center()[axis] {
-            // Grow downwards: the old cube is the upper half on this axis.
+        let below = c[axis] - r < root.min[axis];
+        let above = c[axis] + r > root.max[axis];
+        let down = match (below, above) {
+            (true, false) => true,
+            (false, true) => false,
+            (true, true) => c[axis] < middle[axis],
+            // Free: keep the corner a multiple of the grown edge.
+            (false, false) => (root.min[axis] / (2.0 * edge)).fract() != 0.0,
+        };
+        if down {
+            // The old cube is the upper half on this axis.
             min[axis] -= edge;
             old_octant |= 1 << axis;
         } else {
             max[axis] += edge;
         }
     }
-    (Aabb { min, max }, old_octant)
+    let grown = Cube { min, max };
+    (grown.is_finite() && child_bounds(&grown, old_octant) == *root).then_some((grown, old_octant))
+}
+
+/// x² + y² + z² in this order: the sum both support tests use.
+#[inline]
+pub(crate) fn squared_norm(d: DVec3) -> f64 {
+    d.x * d.x + d.y * d.y + d.z * d.z
 }
 
 #[cfg(test)]
@@ -130,18 +210,18 @@ mod tests {
 
     #[test]
     fn octants_and_children_agree() {
-        let b = Aabb::new(Vec3::ZERO, Vec3::splat(2.0));
+        let b = root_cube(Aabb::new(Vec3::ZERO, Vec3::splat(2.0)));
         for i in 0..8 {
             let child = child_bounds(&b, i);
-            assert_eq!(octant(b.center(), child.center()), i);
+            assert_eq!(octant(b.center(), child.center().as_vec3()), i);
         }
-        let (grown, o) = grow_towards(&b, Vec3::new(-5.0, 5.0, 1.5));
+        let (grown, o) = grow_towards(&b, Vec3::new(-5.0, 5.0, 1.5), 0.1).unwrap();
         assert_eq!(child_bounds(&grown, o), b);
         let root = root_cube(Aabb::new(
             Vec3::new(-3.1, 0.2, 7.0),
             Vec3::new(1.0, 0.3, 7.5),
         ));
-        assert_eq!(root.extent(), Vec3::splat(16.0));
+        assert_eq!(root.max - root.min, DVec3::splat(16.0));
         assert!(
             root.contains(Vec3::new(-3.1, 0.2, 7.0)) && root.contains(Vec3::new(1.0, 0.3, 7.5))
         );

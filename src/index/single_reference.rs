@@ -3,7 +3,7 @@
 use glam::Vec3;
 use smallvec::SmallVec;
 
-use super::{RecordIndex, child_bounds, grow_towards, octant, root_cube};
+use super::{Cube, RecordIndex, child_bounds, grow_towards, octant, root_cube};
 use crate::geometry::Aabb;
 use crate::record::RecordId;
 
@@ -33,7 +33,7 @@ impl Default for Node {
 /// paths, where the [`Octree`](super::Octree) walks one.
 #[derive(Clone, Debug)]
 pub struct SingleReferenceOctree {
-    bounds: Aabb,
+    bounds: Cube,
     nodes: Vec<Node>,
     root: u32,
     len: usize,
@@ -42,24 +42,23 @@ pub struct SingleReferenceOctree {
 }
 
 impl SingleReferenceOctree {
-    /// Whether `p` lies in `bounds` grown by half its edge.
-    fn grown_contains(bounds: &Aabb, p: Vec3) -> bool {
-        let half = 0.5 * bounds.extent().x;
-        p.cmpge(bounds.min - half).all() && p.cmple(bounds.max + half).all()
+    /// `bounds` grown by half its edge (and a hair more for rounding): it holds the support
+    /// of every record stored in the node.
+    fn grown(bounds: &Cube) -> Cube {
+        bounds.grown(0.5 * bounds.edge() * (1.0 + 1e-9))
     }
 
-    fn grown_intersects(bounds: &Aabb, center: Vec3, radius: f32) -> bool {
-        let half = 0.5 * bounds.extent().x;
-        Aabb {
-            min: bounds.min - half,
-            max: bounds.max + half,
-        }
-        .intersects_sphere(center, radius)
+    fn grown_contains(bounds: &Cube, p: Vec3) -> bool {
+        Self::grown(bounds).contains(p)
     }
 
-    fn visit_where(&self, mut enter: impl FnMut(&Aabb) -> bool, mut visit: impl FnMut(RecordId)) {
+    fn grown_intersects(bounds: &Cube, center: Vec3, radius: f32) -> bool {
+        Self::grown(bounds).intersects_sphere(center, radius)
+    }
+
+    fn visit_where(&self, mut enter: impl FnMut(&Cube) -> bool, mut visit: impl FnMut(RecordId)) {
         self.oversized.iter().copied().for_each(&mut visit);
-        let mut stack: SmallVec<[(u32, Aabb); 64]> = SmallVec::new();
+        let mut stack: SmallVec<[(u32, Cube); 64]> = SmallVec::new();
         stack.push((self.root, self.bounds));
         while let Some((index, bounds)) = stack.pop() {
             if !enter(&bounds) {
@@ -91,15 +90,17 @@ impl RecordIndex for SingleReferenceOctree {
     fn insert(&mut self, id: RecordId, center: Vec3, radius: f32) {
         self.len += 1;
         // Plan the growth first: a record out of reach leaves the root as it was.
-        let fits = |b: &Aabb| b.contains(center) && b.extent().x >= 2.0 * radius;
+        let fits = |b: &Cube| b.contains(center) && b.edge() >= 2.0 * f64::from(radius);
         let mut planned = Vec::new();
         let mut bounds = self.bounds;
         while !fits(&bounds) {
-            let (grown, old_octant) = grow_towards(&bounds, center);
-            if self.growth + planned.len() as u32 >= MAX_GROWTH || !grown.is_valid() {
+            let grown = grow_towards(&bounds, center, 0.0);
+            let Some((grown, old_octant)) =
+                grown.filter(|_| self.growth + (planned.len() as u32) < MAX_GROWTH)
+            else {
                 self.oversized.push(id);
                 return;
-            }
+            };
             planned.push(old_octant);
             bounds = grown;
         }
@@ -114,7 +115,7 @@ impl RecordIndex for SingleReferenceOctree {
         let mut node = self.root;
         let mut bounds = self.bounds;
         for _ in 0..MAX_DEPTH {
-            if 0.5 * bounds.extent().x < 2.0 * radius {
+            if 0.5 * bounds.edge() < 2.0 * f64::from(radius) {
                 break;
             }
             let i = octant(bounds.center(), center);

@@ -67,7 +67,9 @@ impl Fingerprint {
 
     /// Checks that the fingerprint describes a configuration a cache accepts: finite
     /// positive accuracy, valid spacing limits, finite bounds with `min <= max` and a
-    /// positive size.
+    /// positive size, and a defined weight function ([`WeightId::validate`]). Writing,
+    /// [`crate::persist::read_from`], [`crate::persist::read_file`] and
+    /// [`crate::persist::load_into`] all run it.
     pub fn validate(&self) -> Result<(), &'static str> {
         if !(self.accuracy.is_finite() && self.accuracy > 0.0) {
             return Err("accuracy is not finite and positive");
@@ -78,7 +80,7 @@ impl Fingerprint {
         if !self.bounds.is_valid() || !(self.bounds.longest_edge() > 0.0) {
             return Err("scene bounds are not finite with positive size");
         }
-        Ok(())
+        self.weight.validate()
     }
 
     /// The names of the parts that differ from `other`'s (empty when equal).
@@ -189,6 +191,29 @@ impl WeightId {
     pub const HAT_PRODUCT: u32 = 3;
     /// The first kind free for custom weight functions; smaller kinds are reserved.
     pub const FIRST_CUSTOM: u32 = 0x8000_0000;
+
+    /// Checks that the id names a weight function: one of the built-in kinds with the
+    /// parameters it stores (0 for [`Ward`], the bits of a normal angle in (0, π/2] for the
+    /// others), or a custom kind ≥ [`WeightId::FIRST_CUSTOM`] (any parameters). Kind 0 and
+    /// the other reserved kinds are undefined.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let angle = || {
+            u32::try_from(self.parameters)
+                .ok()
+                .map(f32::from_bits)
+                .filter(|a| *a > 0.0 && *a <= std::f32::consts::FRAC_PI_2)
+        };
+        match self.kind {
+            Self::WARD if self.parameters == 0 => Ok(()),
+            Self::WARD => Err("the Ward weight has no parameters"),
+            Self::TABELLION_LAMORLETTE | Self::HAT_PRODUCT if angle().is_some() => Ok(()),
+            Self::TABELLION_LAMORLETTE | Self::HAT_PRODUCT => {
+                Err("weight parameters are not a normal angle in (0, π/2]")
+            }
+            kind if kind >= Self::FIRST_CUSTOM => Ok(()),
+            _ => Err("undefined (reserved) weight function kind"),
+        }
+    }
 
     fn with_angle(kind: u32, max_normal_angle: f32) -> Self {
         Self {

@@ -30,7 +30,8 @@ pub struct MergeReport {
 /// # The rule
 /// * **Sample identity.** Two records are copies of one sample when they agree bit for bit
 ///   in everything fixed when the hemisphere was sampled: position, normal, irradiance,
-///   rotational gradient, Rmin and Rmax. The unclamped radius R, the clamped R' and the
+///   rotational gradient, Rmin and Rmax, and the ellipse of a Hessian record (its minor axis
+///   and ratio, fixed by the sampled Hessian). The unclamped radius R, the clamped R' and the
 ///   translational gradient are left out: neighbor clamping lowers R in each process
 ///   independently, which re-derives R' and, with gradient scaling, rescales the
 ///   translational gradient by min(1, R/R').
@@ -97,8 +98,9 @@ fn merge_order(a: &Record, b: &Record) -> Ordering {
 }
 
 /// The bits fixed when the record's hemisphere was sampled: position, normal, irradiance
-/// and rotational gradient, then Rmin and Rmax.
-type SampleIdentity = ([[u32; 3]; 6], [u32; 2]);
+/// and rotational gradient, then Rmin and Rmax, then the ellipse (minor axis and ratio; a
+/// sphere sorts first).
+type SampleIdentity = ([[u32; 3]; 6], [u32; 2], Option<([u32; 3], u32)>);
 
 fn sample_identity(r: &Record) -> SampleIdentity {
     let [g0, g1, g2] = r.rotational_gradient;
@@ -106,6 +108,8 @@ fn sample_identity(r: &Record) -> SampleIdentity {
     (
         vectors.map(vec3_bits),
         [r.radius_min.to_bits(), r.radius_max.to_bits()],
+        r.anisotropy
+            .map(|a| (vec3_bits(a.minor_axis), a.ratio.to_bits())),
     )
 }
 

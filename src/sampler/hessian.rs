@@ -506,7 +506,7 @@ mod tests {
     fn mesh_of_a_dome_covers_the_hemisphere_up_to_its_border() {
         // Unit dome, radiance 1: E of the mesh is π minus the uncovered ring below the last
         // band (projected solid angle ≈ π/(2M) or less), and positive: the orientation is right.
-        let mut grid = HemisphereGrid::new(16, 48);
+        let mut grid = HemisphereGrid::new(16, 48).unwrap();
         let mut rng = Pcg32::new(1, 2);
         grid.jitter(&QueryPoint::new(Vec3::ZERO, Vec3::Z), &mut rng);
         for c in grid.cells_mut() {
@@ -522,7 +522,7 @@ mod tests {
     #[test]
     fn mesh_derivatives_match_finite_differences_of_the_mesh() {
         // A room-like hemisphere: distances and values vary per cell.
-        let mut grid = HemisphereGrid::new(8, 24);
+        let mut grid = HemisphereGrid::new(8, 24).unwrap();
         let mut rng = Pcg32::new(9, 9);
         grid.jitter(&QueryPoint::new(Vec3::ZERO, Vec3::Z), &mut rng);
         let mut values = Vec::new();

@@ -40,6 +40,7 @@ use glam::{DVec3, Vec2, Vec3};
 
 use super::rng::{Pcg32, mix64, point_seed};
 use super::{HemisphereEstimate, HemisphereSampler};
+use crate::error::ConfigError;
 use crate::geometry::tangent_frame;
 use crate::query::QueryPoint;
 
@@ -124,6 +125,42 @@ pub struct StratifiedParams {
     pub hessian: bool,
 }
 
+impl StratifiedParams {
+    /// The most cells (rays) a hemisphere may have: 2²⁰, far beyond any useful record
+    /// (pbrt-v2 uses 4096) and still a grid of 40 MiB.
+    pub const MAX_CELLS: u32 = 1 << 20;
+
+    /// Checks the parameters: M ≥ 1, N ≥ 1, M·N ≤ [`Self::MAX_CELLS`], and a grazing angle
+    /// in \[0, π/2\].
+    ///
+    /// # Errors
+    /// [`ConfigError::InvalidSampler`] naming the parameter.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_cells(self.polar_cells, self.azimuthal_cells)?;
+        let g = self.grazing_angle;
+        if !(g >= 0.0 && g <= std::f32::consts::FRAC_PI_2) {
+            return Err(ConfigError::InvalidSampler(
+                "grazing angle must be in [0, π/2] radians",
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn check_cells(polar: u32, azimuthal: u32) -> Result<(), ConfigError> {
+    if polar == 0 || azimuthal == 0 {
+        return Err(ConfigError::InvalidSampler(
+            "polar and azimuthal cell counts must be at least 1",
+        ));
+    }
+    if u64::from(polar) * u64::from(azimuthal) > u64::from(StratifiedParams::MAX_CELLS) {
+        return Err(ConfigError::InvalidSampler(
+            "polar × azimuthal cells must be at most StratifiedParams::MAX_CELLS",
+        ));
+    }
+    Ok(())
+}
+
 impl Default for StratifiedParams {
     fn default() -> Self {
         Self {
@@ -191,9 +228,14 @@ pub struct HemisphereGrid {
 }
 
 impl HemisphereGrid {
-    /// A grid of `polar` × `azimuthal` cells (each at least 1; gradients need at least 2 × 3).
-    pub fn new(polar: u32, azimuthal: u32) -> Self {
-        let (m, n) = (polar.max(1), azimuthal.max(1));
+    /// A grid of `polar` × `azimuthal` cells (gradients need at least 2 × 3).
+    ///
+    /// # Errors
+    /// [`ConfigError::InvalidSampler`] for a zero count or more than
+    /// [`StratifiedParams::MAX_CELLS`] cells.
+    pub fn new(polar: u32, azimuthal: u32) -> Result<Self, ConfigError> {
+        check_cells(polar, azimuthal)?;
+        let (m, n) = (polar, azimuthal);
         let mf = m as f32;
         let bands = (0..m)
             .map(|j| {
@@ -231,7 +273,7 @@ impl HemisphereGrid {
             radiance: Vec3::ZERO,
             distance: f32::INFINITY,
         };
-        Self {
+        Ok(Self {
             polar: m,
             azimuthal: n,
             bands,
@@ -241,7 +283,7 @@ impl HemisphereGrid {
             tangent: Vec3::X,
             bitangent: Vec3::Y,
             cells: vec![empty; (m * n) as usize],
-        }
+        })
     }
 
     /// M, the number of polar bands.
@@ -274,8 +316,12 @@ impl HemisphereGrid {
         (self.tangent, self.bitangent, self.normal)
     }
 
-    /// World-space hit point of cell (j, k), `None` for an escaped ray.
+    /// World-space hit point of cell (j, k), `None` for an escaped ray or a cell outside the
+    /// grid.
     pub fn hit_point(&self, j: u32, k: u32) -> Option<Vec3> {
+        if j >= self.polar || k >= self.azimuthal {
+            return None;
+        }
         let cell = &self.cells[(j * self.azimuthal + k) as usize];
         cell.distance
             .is_finite()
@@ -431,10 +477,11 @@ impl HemisphereGrid {
 ///
 /// // A uniform white sky and nothing else: E = π.
 /// let sky = |_: &SampleRay| SampleResult::escaped(Vec3::ONE);
-/// let mut sampler = StratifiedSampler::new(sky, StratifiedParams::default());
+/// let mut sampler = StratifiedSampler::new(sky, StratifiedParams::default())?;
 /// let e = sampler.sample(&QueryPoint::new(Vec3::ZERO, Vec3::Z));
 /// assert!((e.irradiance - Vec3::splat(std::f32::consts::PI)).abs().max_element() < 1e-4);
 /// assert_eq!(e.harmonic_mean_distance, f32::INFINITY);
+/// # Ok::<(), irradiance_cache::ConfigError>(())
 /// ```
 #[derive(Clone, Debug)]
 pub struct StratifiedSampler<C> {
@@ -445,12 +492,16 @@ pub struct StratifiedSampler<C> {
 
 impl<C: RayCaster> StratifiedSampler<C> {
     /// A sampler tracing with `caster`.
-    pub fn new(caster: C, params: StratifiedParams) -> Self {
-        Self {
+    ///
+    /// # Errors
+    /// [`ConfigError::InvalidSampler`] for parameters [`StratifiedParams::validate`] refuses.
+    pub fn new(caster: C, params: StratifiedParams) -> Result<Self, ConfigError> {
+        params.validate()?;
+        Ok(Self {
             caster,
-            grid: HemisphereGrid::new(params.polar_cells, params.azimuthal_cells),
+            grid: HemisphereGrid::new(params.polar_cells, params.azimuthal_cells)?,
             params,
-        }
+        })
     }
 
     /// The parameters.

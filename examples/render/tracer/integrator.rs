@@ -514,7 +514,7 @@ impl SecondaryCache<'_> {
             light_samples: self.light_samples,
             secondary: None,
         };
-        StratifiedSampler::new(caster, self.params)
+        StratifiedSampler::new(caster, self.params).expect("invalid sampler parameters")
     }
 }
 

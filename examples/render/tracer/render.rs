@@ -508,6 +508,7 @@ impl<'a> Renderer<'a> {
             },
             self.params,
         )
+        .expect("invalid sampler parameters")
     }
 
     /// The secondary cache as record rays see it.

@@ -11,15 +11,15 @@ use glam::Vec3;
 use smallvec::SmallVec;
 
 use super::{NO_CHILD, Node, Octree};
-use crate::geometry::Aabb;
-use crate::index::{child_bounds, grow_towards, octant};
+use crate::index::{Cube, child_bounds, grow_towards, octant};
 use crate::record::RecordId;
 
 impl Octree {
     /// Doubles the root towards `center` until it contains the sphere. Gives up without
     /// changing anything if that would take more than the growth the tree has left
-    /// ([`OctreeParams::max_growth`] doublings over its lifetime). Returns whether the root now
-    /// contains the sphere.
+    /// ([`OctreeParams::max_growth`] doublings over its lifetime), or if a grown root would
+    /// not hold the old one exactly as its child ([`grow_towards`]). Returns whether the root
+    /// now contains the sphere.
     pub(super) fn grow_to_contain(&mut self, center: Vec3, radius: f32) -> bool {
         // Plan on a copy first, so a hopeless record cannot leave a grown root behind.
         let mut planned = Vec::new();
@@ -28,10 +28,9 @@ impl Octree {
             if self.growth + planned.len() as u32 >= self.params.max_growth {
                 return false;
             }
-            let (grown, old_octant) = grow_towards(&bounds, center);
-            if !grown.is_valid() {
+            let Some((grown, old_octant)) = grow_towards(&bounds, center, radius) else {
                 return false;
-            }
+            };
             planned.push(old_octant);
             bounds = grown;
         }
@@ -50,14 +49,14 @@ impl Octree {
     pub(super) fn insert_below(
         &mut self,
         node: u32,
-        bounds: Aabb,
+        bounds: Cube,
         depth: u32,
         id: RecordId,
         center: Vec3,
         radius: f32,
     ) {
-        let edge = bounds.extent().x;
-        if depth >= self.params.max_depth || edge < 2.0 * radius {
+        let edge = bounds.edge();
+        if depth >= self.params.max_depth || edge < 2.0 * f64::from(radius) {
             self.nodes[node as usize].records.push(id);
             return;
         }
@@ -107,7 +106,7 @@ impl Octree {
     /// Visits the records of every node that overlaps the sphere (with repetitions).
     pub(super) fn walk_sphere(&self, center: Vec3, radius: f32, mut visit: impl FnMut(RecordId)) {
         self.oversized.iter().copied().for_each(&mut visit);
-        let mut stack: SmallVec<[(u32, Aabb); 64]> = SmallVec::new();
+        let mut stack: SmallVec<[(u32, Cube); 64]> = SmallVec::new();
         if self.bounds.intersects_sphere(center, radius) {
             stack.push((self.root, self.bounds));
         }

@@ -10,7 +10,7 @@ pub use params::OctreeParams;
 use glam::Vec3;
 use smallvec::SmallVec;
 
-use super::{RecordIndex, root_cube};
+use super::{Cube, RecordIndex, root_cube};
 use crate::geometry::Aabb;
 use crate::record::RecordId;
 
@@ -39,7 +39,8 @@ impl Default for Node {
 #[derive(Clone, Debug)]
 pub struct Octree {
     params: OctreeParams,
-    bounds: Aabb,
+    /// The root cube, in `f64` (node boxes are halved from it on every walk).
+    bounds: Cube,
     nodes: Vec<Node>,
     root: u32,
     len: usize,
@@ -63,9 +64,9 @@ impl Octree {
         }
     }
 
-    /// The current root cube.
+    /// The current root cube (its `f64` corners rounded to `f32`).
     pub fn bounds(&self) -> Aabb {
-        self.bounds
+        self.bounds.to_aabb()
     }
 
     /// Number of nodes.

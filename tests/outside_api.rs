@@ -1,0 +1,372 @@
+//! Regression tests for the defects an outside suite found through the public API (issue 12),
+//! and property tests over the classes of input they belong to. Public API only.
+
+use irradiance_cache::glam::Vec3;
+use irradiance_cache::index::BruteForce;
+use irradiance_cache::persist::{self, CacheFile, Fingerprint, PersistError};
+use irradiance_cache::sampler::{HemisphereGrid, SampleRay, SampleResult};
+use irradiance_cache::{
+    Aabb, Anisotropy, CacheConfig, CacheMode, ConfigError, HemisphereEstimate, HemisphereSampler,
+    IrradianceCache, QueryError, QueryPoint, Record, SpacingLimits, StratifiedParams,
+    StratifiedSampler, Ward, Weighting,
+};
+
+fn bounds() -> Aabb {
+    Aabb::new(Vec3::ZERO, Vec3::splat(10.0))
+}
+
+// Defect 1: growing the octree's root towards a far record hid earlier records.
+#[test]
+fn a_far_record_does_not_hide_earlier_records() {
+    let e = HemisphereEstimate::uniform(Vec3::ONE, 1.0);
+    for far in [3e8_f32, 6e8, 1e9, 1e12, 1e15, 1e18, 1e20, 1e30] {
+        let octree = IrradianceCache::builder(bounds()).build().unwrap();
+        let brute = IrradianceCache::builder(bounds())
+            .build_with_index::<BruteForce>()
+            .unwrap();
+        for p in [Vec3::splat(5.0), Vec3::new(far, 5.0, 5.0)] {
+            let q = QueryPoint::new(p, Vec3::Z);
+            octree.insert(&q, &e).unwrap();
+            brute.insert(&q, &e).unwrap();
+        }
+        let q = QueryPoint::new(Vec3::new(5.01, 5.0, 5.0), Vec3::Z);
+        let expected = brute.lookup(&q).unwrap();
+        assert!(expected.is_some(), "far = {far}");
+        assert_eq!(octree.lookup(&q).unwrap(), expected, "far = {far}");
+    }
+}
+
+// Defect 1, neighbor clamping: a record inserted after the far one must clamp its neighbour.
+#[test]
+fn a_far_record_does_not_stop_neighbor_clamping() {
+    for far in [6e8_f32, 1e9, 1e15, 1e20] {
+        let build = || {
+            IrradianceCache::builder(bounds()).limits(SpacingLimits::World {
+                min: 0.001,
+                max: 0.5,
+            })
+        };
+        let octree = build().build().unwrap();
+        let brute = build().build_with_index::<BruteForce>().unwrap();
+        for (p, r) in [
+            (Vec3::splat(5.0), 2.345),
+            (Vec3::new(far, 5.0, 5.0), 1.0),
+            (Vec3::new(5.05, 5.0, 5.0), 0.02),
+        ] {
+            let q = QueryPoint::new(p, Vec3::Z);
+            let e = HemisphereEstimate::uniform(Vec3::ONE, r);
+            octree.insert(&q, &e).unwrap();
+            brute.insert(&q, &e).unwrap();
+        }
+        let records = octree.records();
+        assert!(
+            records[0].radius_unclamped <= 0.02 + 0.05 + 1e-6,
+            "far = {far}: {:?}",
+            records[0]
+        );
+        assert_eq!(records, brute.records(), "far = {far}");
+    }
+}
+
+/// A point above the record's plane at distance just above `support` from `center`
+/// (exactly, in f64) that a plain f32 distance test puts inside, searched on the f32 grid
+/// around the sphere.
+fn f32_only_inside(center: Vec3, support: f32) -> Option<Vec3> {
+    let support64 = f64::from(support);
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..50_000 {
+        let (u, phi) = (uniform(), uniform() * std::f64::consts::TAU);
+        let side = (1.0 - u * u).sqrt();
+        let x = center.x + (support64 * side * phi.cos()) as f32;
+        let z = center.z + (support64 * u) as f32;
+        let (dx, dz) = (f64::from(x - center.x), f64::from(z - center.z));
+        let rest = support64 * support64 - dx * dx - dz * dz;
+        let mut y = center.y + rest.max(0.0).sqrt() as f32;
+        for _ in 0..6 {
+            let p = Vec3::new(x, y, z);
+            let f32_inside = p.distance_squared(center) < support * support;
+            let exact = (p.as_dvec3() - center.as_dvec3()).length_squared();
+            if f32_inside && exact >= support64 * support64 {
+                return Some(p);
+            }
+            y = f32::from_bits(y.to_bits() + 1);
+        }
+    }
+    None
+}
+
+// Defect 2: the store's f32 test and the octree's f64 test disagreed at the support border.
+#[test]
+fn the_support_border_is_one_rule_for_every_index_and_weight() {
+    let center = Vec3::new(0.3, 0.4, 0.5);
+    let build = || {
+        IrradianceCache::builder(bounds())
+            .weighting(Weighting::Ward(Ward))
+            .limits(SpacingLimits::World {
+                min: 0.01,
+                max: 0.3,
+            })
+    };
+    let octree = build().build().unwrap();
+    let brute = build().build_with_index::<BruteForce>().unwrap();
+    let q = QueryPoint::new(center, Vec3::Z);
+    // R' = 2: Ward's ε = ‖p − pᵢ‖/R' then rounds like the f32 distance test, so at the
+    // points the f32 and f64 tests disagree on the old code gave the weight 1/ε ≈ 1/a.
+    let e = HemisphereEstimate::uniform(Vec3::ONE, 2.0);
+    octree.insert(&q, &e).unwrap();
+    brute.insert(&q, &e).unwrap();
+    let record = octree.records()[0];
+    let accuracy = octree.config().max_lookup_accuracy();
+    let support = accuracy * record.radius;
+    let p = f32_only_inside(center, support).expect("a border point exists");
+    for cache_mode in [CacheMode::Interpolate] {
+        octree.set_mode(cache_mode);
+        brute.set_mode(cache_mode);
+        let at = QueryPoint::new(p, Vec3::Z);
+        // Outside in exact arithmetic: no record contributes, whatever the index.
+        assert_eq!(brute.lookup(&at).unwrap(), None);
+        assert_eq!(octree.lookup(&at).unwrap(), None);
+    }
+}
+
+// Defect 3: huge cell counts overflowed u32 and panicked while sampling.
+#[test]
+fn huge_cell_counts_do_not_panic() {
+    let sky = |_: &SampleRay| SampleResult::escaped(Vec3::ONE);
+    let params = StratifiedParams {
+        polar_cells: 65536,
+        azimuthal_cells: 65536,
+        ..StratifiedParams::default()
+    };
+    assert!(matches!(
+        params.validate(),
+        Err(ConfigError::InvalidSampler(_))
+    ));
+    assert!(matches!(
+        StratifiedSampler::new(sky, params),
+        Err(ConfigError::InvalidSampler(_))
+    ));
+    assert!(HemisphereGrid::new(65536, 65536).is_err());
+    // The largest grid allowed still samples.
+    let mut sampler = StratifiedSampler::new(
+        sky,
+        StratifiedParams {
+            polar_cells: 1,
+            azimuthal_cells: StratifiedParams::MAX_CELLS,
+            ..params
+        },
+    )
+    .unwrap();
+    let e = sampler.sample(&QueryPoint::new(Vec3::ZERO, Vec3::Z));
+    assert!(
+        (e.irradiance - Vec3::splat(std::f32::consts::PI))
+            .abs()
+            .max_element()
+            < 1e-3
+    );
+}
+
+// Defect 4: a NaN corner silently became another box.
+#[test]
+fn a_nan_corner_is_refused() {
+    for corner in [
+        Vec3::new(f32::NAN, 0.0, 0.0),
+        Vec3::new(0.0, f32::NAN, 10.0),
+        Vec3::splat(f32::NAN),
+    ] {
+        let b = Aabb::new(corner, Vec3::splat(10.0));
+        assert!(!b.is_valid());
+        assert!(b.min.is_nan() && b.max.is_nan());
+        assert_eq!(
+            IrradianceCache::builder(b).build().err(),
+            Some(ConfigError::InvalidBounds)
+        );
+        let b = Aabb::new(Vec3::splat(-1.0), corner);
+        assert_eq!(
+            IrradianceCache::builder(b).build().err(),
+            Some(ConfigError::InvalidBounds)
+        );
+        assert_eq!(
+            Aabb::try_new(corner, Vec3::ONE),
+            Err(ConfigError::InvalidBounds)
+        );
+        assert!(
+            !Aabb::from_points([Vec3::ZERO, corner, Vec3::ONE])
+                .unwrap()
+                .is_valid()
+        );
+    }
+}
+
+// Defect 5: huge, tiny and subnormal normals are rescaled, not degenerate.
+#[test]
+fn huge_tiny_and_subnormal_normals_are_rescaled() {
+    let cache = IrradianceCache::builder(bounds()).build().unwrap();
+    let e = HemisphereEstimate::uniform(Vec3::ONE, 1.0);
+    let subnormal = f32::from_bits(1);
+    for n in [
+        Vec3::splat(1e30),
+        Vec3::new(0.0, 0.0, 3e38),
+        Vec3::splat(1e-30),
+        Vec3::new(0.0, 0.0, subnormal),
+        Vec3::new(subnormal, subnormal, subnormal),
+    ] {
+        let q = QueryPoint::new(Vec3::splat(5.0), n);
+        assert!(
+            (q.normal.length() - 1.0).abs() < 1e-6,
+            "{n:?} -> {:?}",
+            q.normal
+        );
+        let direction = (n / n.max_element()).normalize();
+        assert!(
+            (q.normal - direction).length() < 1e-6,
+            "{n:?} -> {:?}",
+            q.normal
+        );
+        cache.insert(&q, &e).unwrap();
+        assert!(cache.lookup(&q).unwrap().is_some());
+    }
+}
+
+// Defect 6: lookup_point trusted its input.
+#[test]
+fn lookup_point_checks_its_input() {
+    let cache = IrradianceCache::builder(bounds()).build().unwrap();
+    let q = QueryPoint::new(Vec3::splat(5.0), Vec3::Z);
+    cache
+        .insert(&q, &HemisphereEstimate::uniform(Vec3::ONE, 1.0))
+        .unwrap();
+    // Above the record's plane, so the in-front test does not hide the bad accuracy.
+    let near = QueryPoint::new(Vec3::new(5.01, 5.0, 5.01), Vec3::Z);
+    assert!(cache.lookup_point(&near, 0.2).unwrap().is_some());
+    for bad in [-0.1, 0.0, -0.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        assert_eq!(
+            cache.lookup_point(&near, bad),
+            Err(QueryError::InvalidAccuracy)
+        );
+    }
+    let mut nan = near;
+    nan.normal = Vec3::new(f32::NAN, 0.0, 1.0);
+    assert_eq!(
+        cache.lookup_point(&nan, 0.2),
+        Err(QueryError::DegenerateNormal)
+    );
+    let mut far = near;
+    far.position.x = f32::INFINITY;
+    assert_eq!(
+        cache.lookup_point(&far, 0.2),
+        Err(QueryError::NonFinitePosition)
+    );
+    // A hand-built normal that is not unit length is normalised, as lookup does.
+    let mut long = near;
+    long.normal = Vec3::new(0.0, 0.0, 7.0);
+    assert_eq!(
+        cache.lookup_point(&long, 0.2),
+        cache.lookup_point(&near, 0.2)
+    );
+}
+
+// Defect 7: each insertion's clamping work is bounded: every record is re-clamped at most
+// once per insertion (work counted, not timed).
+#[test]
+fn near_coincident_records_are_reclamped_at_most_once_per_insertion() {
+    let cache = IrradianceCache::builder(bounds())
+        .limits(SpacingLimits::World {
+            min: 0.001,
+            max: 0.5,
+        })
+        .build()
+        .unwrap();
+    let n = 150;
+    for i in 0..n {
+        let jitter = Vec3::new((i % 7) as f32, (i % 5) as f32, 0.0) * 1e-6;
+        let q = QueryPoint::new(Vec3::splat(5.0) + jitter, Vec3::Z);
+        let r = 2.0 - i as f32 * (1.9 / n as f32);
+        let before = cache.stats().reclamps;
+        cache
+            .insert(&q, &HemisphereEstimate::uniform(Vec3::ONE, r))
+            .unwrap();
+        let reclamps = cache.stats().reclamps - before;
+        assert!(reclamps <= i as u64, "insertion {i}: {reclamps} re-clamps");
+    }
+    let records = cache.records();
+    let a = cache.config().accuracy;
+    for rj in &records {
+        for rk in &records {
+            let d = rj.position.distance(rk.position);
+            if d < a * (rj.radius + rk.radius) {
+                assert!(rj.radius_unclamped <= rk.radius_unclamped + d);
+            }
+        }
+    }
+}
+
+fn one_record_file(anisotropy: Anisotropy) -> CacheFile {
+    let record = Record {
+        position: Vec3::new(1.0, 2.0, 3.0),
+        normal: Vec3::Z,
+        irradiance: Vec3::ONE,
+        rotational_gradient: [Vec3::ZERO; 3],
+        translational_gradient: [Vec3::ZERO; 3],
+        radius_unclamped: 0.5,
+        radius: 0.5,
+        radius_min: 0.1,
+        radius_max: 1.0,
+        anisotropy: Some(anisotropy),
+    };
+    CacheFile {
+        fingerprint: Fingerprint::from_config(&CacheConfig::default(), bounds(), 0),
+        records: vec![record],
+    }
+}
+
+fn encode(file: &CacheFile) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    file.write_to(&mut bytes).unwrap();
+    bytes
+}
+
+// Defect 8: read_from accepted an undefined weight kind behind valid checksums.
+#[test]
+fn read_from_refuses_an_undefined_weight_kind() {
+    let file = one_record_file(Anisotropy {
+        minor_axis: Vec3::X,
+        ratio: 0.6,
+    });
+    for kind in [0_u32, 4, 0x7fff_ffff] {
+        let mut bytes = encode(&file);
+        bytes[16..20].copy_from_slice(&kind.to_le_bytes());
+        let header_crc = persist::crc32c(&bytes[..80]);
+        bytes[80..84].copy_from_slice(&header_crc.to_le_bytes());
+        let end = bytes.len() - 4;
+        let file_crc = persist::crc32c(&bytes[..end]);
+        bytes[end..].copy_from_slice(&file_crc.to_le_bytes());
+        let read = persist::read_from(bytes.as_slice());
+        assert!(
+            matches!(read, Err(PersistError::InvalidFingerprint(_))),
+            "kind {kind}: {read:?}"
+        );
+    }
+}
+
+// Defect 9: merging elliptical records depended on the order of the files.
+#[test]
+fn merging_elliptical_records_does_not_depend_on_file_order() {
+    let a = one_record_file(Anisotropy {
+        minor_axis: Vec3::X,
+        ratio: 0.6,
+    });
+    let b = one_record_file(Anisotropy {
+        minor_axis: Vec3::Y,
+        ratio: 0.9,
+    });
+    let ab = persist::merge([a.clone(), b.clone()]).unwrap();
+    let ba = persist::merge([b, a]).unwrap();
+    assert_eq!(encode(&ab.file), encode(&ba.file));
+}
