@@ -370,3 +370,341 @@ fn merging_elliptical_records_does_not_depend_on_file_order() {
     let ba = persist::merge([b, a]).unwrap();
     assert_eq!(encode(&ab.file), encode(&ba.file));
 }
+
+// ---------------------------------------------------------------------------------------
+// Property tests over the classes of input the defects belong to.
+
+use irradiance_cache::geometry::in_support;
+use irradiance_cache::index::{Octree, OctreeParams, RecordIndex, SingleReferenceOctree};
+use irradiance_cache::{
+    GradientTerms, HatProduct, RecordId, RecordStore, TabellionLamorlette, WeightFunction,
+};
+use proptest::collection::vec;
+use proptest::prelude::*;
+
+/// A coordinate inside the bounds, or ±10^e for e in [−30, 30]: around and far outside them.
+fn coordinate() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        2 => 0.0f32..10.0,
+        1 => (any::<bool>(), -30.0f32..30.0).prop_map(|(negative, e)| {
+            let v = 10f32.powf(e);
+            if negative { -v } else { v }
+        }),
+        1 => (0.0f32..10.0, -30.0f32..0.0).prop_map(|(x, e)| x + 10f32.powf(e)),
+    ]
+}
+
+fn position() -> impl Strategy<Value = Vec3> {
+    (coordinate(), coordinate(), coordinate()).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+fn weighting(kind: u8) -> Weighting {
+    match kind {
+        0 => Weighting::Ward(Ward),
+        1 => Weighting::TabellionLamorlette(TabellionLamorlette::default()),
+        _ => Weighting::HatProduct(HatProduct::default()),
+    }
+}
+
+fn same_interpolation(
+    a: Option<irradiance_cache::Interpolation>,
+    b: Option<irradiance_cache::Interpolation>,
+) -> Result<(), TestCaseError> {
+    match (a, b) {
+        (None, None) => Ok(()),
+        (Some(a), Some(b)) => {
+            prop_assert_eq!(a.records_used, b.records_used);
+            let scale = a
+                .irradiance
+                .abs()
+                .max(b.irradiance.abs())
+                .max_element()
+                .max(1e-30);
+            prop_assert!((a.irradiance - b.irradiance).abs().max_element() / scale <= 1e-6);
+            Ok(())
+        }
+        (a, b) => {
+            prop_assert!(false, "{a:?} vs {b:?}");
+            Ok(())
+        }
+    }
+}
+
+/// One store per index over the same records, indexed like the cache does.
+fn stores(
+    records: &[Record],
+    weight: &Weighting,
+    accuracy: f32,
+) -> (
+    RecordStore<Octree>,
+    RecordStore<SingleReferenceOctree>,
+    RecordStore<BruteForce>,
+) {
+    fn build<I: RecordIndex>(records: &[Record], w: &Weighting, a: f32) -> RecordStore<I> {
+        let mut store = RecordStore::<I>::new(bounds());
+        for r in records {
+            store.push(*r, w.support_radius(r, a)).unwrap();
+        }
+        store
+    }
+    (
+        build(records, weight, accuracy),
+        build(records, weight, accuracy),
+        build(records, weight, accuracy),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Records and queries with coordinates from 1e-30 to 1e30, inside, around and far
+    /// outside the bounds: the octree cache builds the same records as the brute-force one
+    /// (neighbor clamping sees the same neighbours) and answers every lookup the same.
+    #[test]
+    fn huge_coordinate_ranges_match_brute_force(
+        inserts in vec((position(), 0.0f32..3.0), 1..40),
+        offsets in vec((0usize..40, -1.0f32..1.0, -1.0f32..1.0, 0.0f32..1.3), 1..40),
+        kind in 0u8..3,
+    ) {
+        let build = || IrradianceCache::builder(bounds())
+            .weighting(weighting(kind))
+            .limits(SpacingLimits::World { min: 0.001, max: 0.5 });
+        let octree = build().build().unwrap();
+        let brute = build().build_with_index::<BruteForce>().unwrap();
+        for &(p, r) in &inserts {
+            let q = QueryPoint::new(p, Vec3::Z);
+            let e = HemisphereEstimate::uniform(Vec3::ONE, r);
+            prop_assert_eq!(octree.insert(&q, &e).is_ok(), brute.insert(&q, &e).is_ok());
+        }
+        let records = octree.records();
+        prop_assert_eq!(&records, &brute.records());
+        let reach = octree.config().max_lookup_accuracy();
+        for mode in [CacheMode::Fill, CacheMode::Interpolate] {
+            octree.set_mode(mode);
+            brute.set_mode(mode);
+            for &(i, u, v, t) in &offsets {
+                let r = &records[i % records.len()];
+                let offset = Vec3::new(u, v, 0.0).normalize_or_zero() * (t * reach * r.radius);
+                let q = QueryPoint::new(r.position + offset, Vec3::Z);
+                same_interpolation(octree.lookup(&q).unwrap(), brute.lookup(&q).unwrap())?;
+            }
+        }
+    }
+
+    /// Queries on the support borders (a few f32 steps either side of a·R', at both
+    /// accuracies, for every built-in weight): every index yields the records the brute-force
+    /// list yields, and each of them is inside its footprint in exact arithmetic.
+    #[test]
+    fn support_borders_match_brute_force_for_every_weight(
+        records in vec((position(), 0.01f32..3.0, -0.3f32..0.3), 1..30),
+        queries in vec((0usize..30, 0.0f32..std::f32::consts::TAU, -1.0f32..1.0, -4i32..=4), 1..60),
+        kind in 0u8..3,
+    ) {
+        let weight = weighting(kind);
+        let (accuracy, max_accuracy) = (0.2_f32, 0.3_f32);
+        let records: Vec<Record> = records
+            .into_iter()
+            .map(|(p, r, tilt)| Record {
+                position: p,
+                normal: Vec3::new(tilt, 0.0, 1.0).normalize(),
+                irradiance: Vec3::ONE,
+                rotational_gradient: [Vec3::ZERO; 3],
+                translational_gradient: [Vec3::ZERO; 3],
+                radius_unclamped: r,
+                radius: r,
+                radius_min: 0.01,
+                radius_max: 3.0,
+                anisotropy: None,
+            })
+            .collect();
+        let (octree, single, brute) = stores(&records, &weight, max_accuracy);
+        for (i, angle, z, steps) in queries {
+            let r = &records[i % records.len()];
+            for a in [accuracy, max_accuracy] {
+                let footprint = a * r.radius;
+                let dir = Vec3::new(angle.cos() * (1.0 - z * z).sqrt(), angle.sin() * (1.0 - z * z).sqrt(), z.abs());
+                let p = r.position + dir * (footprint * (1.0 + steps as f32 * f32::EPSILON));
+                let q = QueryPoint::new(p, Vec3::Z);
+                let expected = brute.contributions(&q, a, &weight);
+                prop_assert_eq!(&octree.contributions(&q, a, &weight), &expected);
+                prop_assert_eq!(&single.contributions(&q, a, &weight), &expected);
+                for &(id, _) in &expected {
+                    let record: &Record = &records[id.index()];
+                    prop_assert!(in_support(record.position, a * record.radius, q.position));
+                }
+                same_interpolation(
+                    octree.interpolate(&q, a, &weight, GradientTerms::BOTH),
+                    brute.interpolate(&q, a, &weight, GradientTerms::BOTH),
+                )?;
+            }
+        }
+    }
+}
+
+/// Floats at the edges: NaN, infinities, signed zeros, subnormals, tiny, huge, negative.
+fn extreme_f32() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        Just(f32::NAN),
+        Just(f32::INFINITY),
+        Just(f32::NEG_INFINITY),
+        Just(0.0),
+        Just(-0.0),
+        Just(f32::from_bits(1)),
+        Just(f32::MIN_POSITIVE),
+        Just(1e-30),
+        Just(1e30),
+        Just(f32::MAX),
+        Just(f32::MIN),
+        Just(-1.0),
+        Just(0.5),
+        Just(1.0),
+        Just(2.0),
+        -1e3f32..1e3,
+    ]
+}
+
+fn extreme_vec3() -> impl Strategy<Value = Vec3> {
+    (extreme_f32(), extreme_f32(), extreme_f32()).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+fn extreme_u32() -> impl Strategy<Value = u32> {
+    prop_oneof![
+        Just(0),
+        Just(1),
+        Just(2),
+        Just(65535),
+        Just(65536),
+        Just(StratifiedParams::MAX_CELLS),
+        Just(StratifiedParams::MAX_CELLS + 1),
+        Just(u32::MAX),
+        1u32..64,
+    ]
+}
+
+fn finite_interpolation(i: &irradiance_cache::Interpolation) -> bool {
+    i.irradiance.is_finite()
+        && i.irradiance.min_element() >= 0.0
+        && i.weight_sum.is_finite()
+        && i.weight_sum > 0.0
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Every public constructor of the cache's configuration, with extreme parameters: a
+    /// typed error or a working cache whose answers are finite, never a panic.
+    #[test]
+    fn cache_constructors_take_extreme_parameters(
+        corners in (extreme_vec3(), extreme_vec3()),
+        center in extreme_vec3(),
+        half in extreme_f32(),
+        accuracy in extreme_f32(),
+        multiplier in extreme_f32(),
+        limits in (extreme_f32(), extreme_f32(), any::<bool>()),
+        angle in extreme_f32(),
+        query in (extreme_vec3(), extreme_vec3(), extreme_f32()),
+        estimate in (extreme_vec3(), extreme_f32()),
+    ) {
+        let boxes = [
+            Aabb::new(corners.0, corners.1),
+            Aabb::cube(center, half),
+            Aabb::from_points([corners.0, center, corners.1]).unwrap(),
+        ];
+        prop_assert_eq!(Aabb::try_new(corners.0, corners.1).is_ok(), boxes[0].is_valid());
+        let limits = if limits.2 {
+            SpacingLimits::World { min: limits.0, max: limits.1 }
+        } else {
+            SpacingLimits::Pixels { min: limits.0, max: limits.1 }
+        };
+        let weights = [
+            TabellionLamorlette::new(angle).map(Weighting::TabellionLamorlette),
+            HatProduct::new(angle).map(Weighting::HatProduct),
+        ];
+        for (b, w) in boxes.into_iter().zip(weights.iter().cycle()) {
+            let Ok(weight) = w.clone() else {
+                prop_assert!(matches!(w, Err(ConfigError::InvalidWeight(_))));
+                continue;
+            };
+            let built = IrradianceCache::builder(b)
+                .weighting(weight)
+                .accuracy(accuracy)
+                .second_pass_multiplier(multiplier)
+                .limits(limits)
+                .build();
+            let Ok(cache) = built else { continue };
+            let q = QueryPoint::new(query.0, query.1).with_pixel_size(query.2);
+            let e = HemisphereEstimate::uniform(estimate.0, estimate.1);
+            if cache.insert(&q, &e).is_ok() {
+                prop_assert!(cache.records()[0].validate().is_ok());
+            }
+            if let Ok(Some(i)) = cache.lookup(&q) {
+                prop_assert!(finite_interpolation(&i));
+            }
+            match cache.lookup_point(&q, accuracy) {
+                Ok(Some(i)) => prop_assert!(finite_interpolation(&i)),
+                Ok(None) | Err(_) => {}
+            }
+        }
+    }
+
+    /// The sampler's constructors with extreme cell counts and angles: a typed error, or a
+    /// sampler whose estimate is finite.
+    #[test]
+    fn sampler_constructors_take_extreme_parameters(
+        polar in extreme_u32(),
+        azimuthal in extreme_u32(),
+        grazing in extreme_f32(),
+        normal in extreme_vec3(),
+    ) {
+        let params = StratifiedParams {
+            polar_cells: polar,
+            azimuthal_cells: azimuthal,
+            grazing_angle: grazing,
+            ..StratifiedParams::default()
+        };
+        let cells = u64::from(polar) * u64::from(azimuthal);
+        let cells_ok = polar > 0 && azimuthal > 0 && cells <= u64::from(StratifiedParams::MAX_CELLS);
+        prop_assert_eq!(HemisphereGrid::new(polar, azimuthal).is_ok(), cells_ok);
+        let sky = |_: &SampleRay| SampleResult::escaped(Vec3::ONE);
+        match StratifiedSampler::new(sky, params) {
+            Err(e) => prop_assert!(matches!(e, ConfigError::InvalidSampler(_))),
+            Ok(mut sampler) => {
+                prop_assert!(cells_ok);
+                // Keep the test quick: sample only modest grids.
+                if cells <= 4096 {
+                    let point = QueryPoint::new(Vec3::ZERO, normal);
+                    if let Ok(point) = QueryPoint::from_query(&point) {
+                        let e = sampler.sample(&point);
+                        prop_assert!(e.irradiance.is_finite());
+                        prop_assert!(!e.minimum_distance.is_nan());
+                    }
+                }
+            }
+        }
+    }
+
+    /// The octree's parameters at their extremes, with records anywhere in f32 range: no
+    /// panic, no runaway allocation, and every record found where brute force finds it.
+    #[test]
+    fn octree_parameters_take_extremes(
+        max_depth in prop_oneof![Just(0u32), Just(1), Just(20), Just(u32::MAX)],
+        max_growth in prop_oneof![Just(0u32), Just(1), Just(64), Just(u32::MAX)],
+        records in vec((position(), prop_oneof![Just(f32::from_bits(1)), 1e-30f32..1e-20, 0.001f32..10.0, 1e20f32..1e30]), 1..12),
+    ) {
+        let params = OctreeParams { max_depth, max_growth };
+        let mut tree = Octree::with_params(bounds(), params);
+        for (i, &(p, r)) in records.iter().enumerate() {
+            tree.insert(RecordId(i as u32), p, r);
+        }
+        prop_assert!(tree.node_count() < 100_000);
+        for &(p, _) in &records {
+            let mut seen = Vec::new();
+            tree.visit_point(p, |id| seen.push(id));
+            for (i, &(c, r)) in records.iter().enumerate() {
+                if in_support(c, r, p) {
+                    prop_assert!(seen.contains(&RecordId(i as u32)), "record {i} missed at {p:?}");
+                }
+            }
+        }
+    }
+}

@@ -14,6 +14,10 @@ use super::{NO_CHILD, Node, Octree};
 use crate::index::{Cube, child_bounds, grow_towards, octant};
 use crate::record::RecordId;
 
+/// The deepest level any record is stored at, whatever [`super::OctreeParams::max_depth`]
+/// says: from the largest `f64` root down to the smallest `f32` radius is under 300 halvings.
+const MAX_LEVELS: u32 = 300;
+
 impl Octree {
     /// Doubles the root towards `center` until it contains the sphere. Gives up without
     /// changing anything if that would take more than the growth the tree has left
@@ -56,7 +60,13 @@ impl Octree {
         radius: f32,
     ) {
         let edge = bounds.edge();
-        if depth >= self.params.max_depth || edge < 2.0 * f64::from(radius) {
+        // `!(a >= b)` also stops for a NaN radius; MAX_LEVELS bounds a zero one. A box too
+        // small for f64 to split (far from the origin) is a leaf: its children would all be
+        // the same box, and a sphere would be stored in each of them, level after level.
+        let deep = depth >= self.params.max_depth.min(MAX_LEVELS);
+        let c = bounds.center();
+        let splittable = c.cmpgt(bounds.min).all() && c.cmplt(bounds.max).all();
+        if deep || !splittable || !(edge >= 2.0 * f64::from(radius)) {
             self.nodes[node as usize].records.push(id);
             return;
         }
