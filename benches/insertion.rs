@@ -2,10 +2,12 @@
 //!
 //! `cargo bench --bench insertion`. Near-coincident records (10⁴ within 1.2·10⁻⁶ of one point)
 //! inserted with decreasing R, so every insertion lowers the R of every record already
-//! cached (neighbor clamping's worst case). The insertions run single-threaded, so the time
-//! of one `insert` call is the time it holds the write lock. Printed first: a table of the
-//! slowest and the median insertion while the cache fills, per slice of 1000 records; then
-//! criterion measures one more such insertion into the filled cache (`insert/worst-case`).
+//! cached (neighbor clamping's worst case); the point (5, 5, 5) is a corner of the octree's
+//! grid, so every record is referenced from 8 nodes at its level (the octree's worst case).
+//! The insertions run single-threaded, so the time of one `insert` call is the time it holds
+//! the write lock. Printed first: a table of the slowest and the median insertion while the
+//! cache fills, per slice of 1000 records; then criterion measures one more such insertion
+//! into the filled cache (`insert/worst-case`; each iteration adds a record).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -39,33 +41,65 @@ fn median(times: &mut [Duration]) -> Duration {
     times[times.len() / 2]
 }
 
-fn bench_insertion(c: &mut Criterion) {
+/// Fills a cache with the [`RECORDS`] insertions, timing each one.
+fn fill() -> (IrradianceCache, Vec<Duration>) {
     let cache = cache();
     let mut times = Vec::with_capacity(RECORDS);
     for i in 0..RECORDS {
         let (point, estimate) = insertion(i);
         let start = Instant::now();
-        cache.insert(&point, &estimate).unwrap();
+        cache.insert(black_box(&point), &estimate).unwrap();
         times.push(start.elapsed());
     }
-    println!("insertions of near-coincident records with decreasing R (single thread)");
-    println!("| records | slowest insertion | median insertion |");
-    println!("|---:|---:|---:|");
-    for (slice, chunk) in times.chunks(1000).enumerate() {
-        let worst = chunk.iter().max().unwrap();
-        let mut sorted = chunk.to_vec();
+    (cache, times)
+}
+
+fn micros(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e6
+}
+
+fn bench_insertion(c: &mut Criterion) {
+    // Insertion i does the same work in every run (the cache is deterministic), so the minimum
+    // over runs is its cost without the scheduler's preemptions, which on a shared machine add
+    // whole time slices (≈ 4 ms) to a few insertions of every run.
+    const RUNS: usize = 3;
+    let mut runs: Vec<Vec<Duration>> = Vec::with_capacity(RUNS);
+    let mut cache = None;
+    for _ in 0..RUNS {
+        let (filled, times) = fill();
+        runs.push(times);
+        cache = Some(filled);
+    }
+    let cache = cache.unwrap();
+    let best: Vec<Duration> = (0..RECORDS)
+        .map(|i| runs.iter().map(|t| t[i]).min().unwrap())
+        .collect();
+    println!(
+        "insertions of near-coincident records with decreasing R (single thread, {RUNS} runs)"
+    );
+    println!("| records | slowest (min over runs) | median (min over runs) | slowest in any run |");
+    println!("|---:|---:|---:|---:|");
+    for slice in 0..RECORDS / 1000 {
+        let range = slice * 1000..(slice + 1) * 1000;
+        let mut chunk = best[range.clone()].to_vec();
+        let worst = *chunk.iter().max().unwrap();
+        let raw = runs.iter().flat_map(|t| &t[range.clone()]).max().unwrap();
         println!(
-            "| {}–{} | {:.1} µs | {:.1} µs |",
-            slice * 1000,
-            slice * 1000 + chunk.len(),
-            worst.as_secs_f64() * 1e6,
-            median(&mut sorted).as_secs_f64() * 1e6
+            "| {}–{} | {:.1} µs | {:.1} µs | {:.1} µs |",
+            range.start,
+            range.end,
+            micros(worst),
+            micros(median(&mut chunk)),
+            micros(*raw)
         );
     }
-    let worst = times.iter().max().unwrap();
+    let worst = best.iter().max().unwrap();
+    let raw = runs.iter().flatten().max().unwrap();
     println!(
-        "worst write-lock hold over {RECORDS} insertions: {:.1} µs; re-clamps {}",
-        worst.as_secs_f64() * 1e6,
+        "worst write-lock hold over {RECORDS} insertions: {:.1} µs (min over {RUNS} runs), {:.1} µs \
+         in any run; re-clamps per run {}",
+        micros(*worst),
+        micros(*raw),
         cache.stats().reclamps
     );
 
@@ -89,8 +123,8 @@ fn bench_insertion(c: &mut Criterion) {
             "criterion phase: {} insertions into {}+ records, slowest {:.1} µs, median {:.1} µs",
             extra.len(),
             RECORDS,
-            worst.as_secs_f64() * 1e6,
-            median(&mut extra).as_secs_f64() * 1e6
+            micros(worst),
+            micros(median(&mut extra))
         );
     }
 }

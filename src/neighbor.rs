@@ -77,6 +77,11 @@ impl ClampScratch {
         }
     }
 
+    fn is_final(&self, id: RecordId) -> bool {
+        let (generation, _, done) = self.tentative[id.index()];
+        generation == self.generation && done
+    }
+
     fn finalise(&mut self, id: RecordId) {
         let entry = &mut self.tentative[id.index()];
         *entry = (self.generation, entry.1, true);
@@ -117,7 +122,7 @@ pub fn clamp_new_record<I: RecordIndex>(
     gradient_scaling: bool,
     scratch: &mut ClampScratch,
 ) -> bool {
-    store.overlapping(
+    store.overlapping_unordered(
         record.position,
         influence(record),
         influence,
@@ -149,15 +154,14 @@ pub fn propagate<I: RecordIndex>(
     let r_start = source.radius_unclamped;
     let theta = NEAR_COINCIDENT * source.radius;
     let mut neighbors = std::mem::take(&mut scratch.neighbors);
-    store.overlapping(
-        source.position,
-        influence(&source),
-        influence,
-        &mut neighbors,
-    );
+    // One query, grown by θ so that it usually also covers the near-coincident records'
+    // neighbours; without near-coincident records only the overlapping ones are relaxed.
+    let base = influence(&source);
+    let mut queried = (base + theta) * (1.0 + 1e-6);
+    store.overlapping_unordered(source.position, queried, influence, &mut neighbors);
 
     // Near-coincident records that shrink: set to R_start, final, no query of their own.
-    let mut reach = influence(&source);
+    let mut reach = base;
     for &k in &neighbors {
         let record = store.record_mut(k);
         let d = source.position.distance(record.position);
@@ -173,19 +177,26 @@ pub fn propagate<I: RecordIndex>(
         scratch.finalise(k);
     }
     let slack = !scratch.near.is_empty();
-    if slack && reach > influence(&source) {
-        // One query that holds every neighbour of the near-coincident records.
-        let grown = reach * (1.0 + 1e-6);
-        store.overlapping(source.position, grown, influence, &mut neighbors);
+    let reach = reach * (1.0 + 1e-6);
+    if slack && reach > queried {
+        // One more query that holds every neighbour of the near-coincident records.
+        queried = reach;
+        store.overlapping_unordered(source.position, queried, influence, &mut neighbors);
     }
+    debug_assert!(queried >= base);
     for &x in &neighbors {
+        if scratch.is_final(x) {
+            continue;
+        }
         let record = &store.records()[x.index()];
         let d = source.position.distance(record.position);
         let limit = if slack {
             let reduced = f64::from(d) - 2.0 * f64::from(theta) - 2e-6 * f64::from(d);
             r_start + reduced.max(0.0) as f32
-        } else {
+        } else if d < base + influence(record) {
             r_start + d
+        } else {
+            continue; // found by the grown query only: not a neighbour
         };
         scratch.relax(x, record.radius_unclamped, limit);
     }
@@ -205,7 +216,7 @@ pub fn propagate<I: RecordIndex>(
         }
         reclamps += 1;
         let source = *record;
-        store.overlapping(
+        store.overlapping_unordered(
             source.position,
             influence(&source),
             influence,

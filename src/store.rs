@@ -196,6 +196,20 @@ impl<I: RecordIndex> RecordStore<I> {
         influence: impl Fn(&Record) -> f32,
         out: &mut Vec<RecordId>,
     ) {
+        self.overlapping_unordered(center, radius, influence, out);
+        // Id order makes the result independent of the index's traversal order.
+        out.sort_unstable();
+    }
+
+    /// [`overlapping`](Self::overlapping) in the index's traversal order, for callers whose
+    /// result does not depend on the order (neighbor clamping takes minima).
+    pub(crate) fn overlapping_unordered(
+        &mut self,
+        center: Vec3,
+        radius: f32,
+        influence: impl Fn(&Record) -> f32,
+        out: &mut Vec<RecordId>,
+    ) {
         out.clear();
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
@@ -215,7 +229,5 @@ impl<I: RecordIndex> RecordStore<I> {
                 out.push(id);
             }
         });
-        // Id order makes neighbor clamping independent of the index's traversal order.
-        out.sort_unstable();
     }
 }
