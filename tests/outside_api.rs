@@ -125,14 +125,13 @@ fn the_support_border_is_one_rule_for_every_index_and_weight() {
     let accuracy = octree.config().max_lookup_accuracy();
     let support = accuracy * record.radius;
     let p = f32_only_inside(center, support).expect("a border point exists");
-    for cache_mode in [CacheMode::Interpolate] {
-        octree.set_mode(cache_mode);
-        brute.set_mode(cache_mode);
-        let at = QueryPoint::new(p, Vec3::Z);
-        // Outside in exact arithmetic: no record contributes, whatever the index.
-        assert_eq!(brute.lookup(&at).unwrap(), None);
-        assert_eq!(octree.lookup(&at).unwrap(), None);
-    }
+    // At the largest lookup accuracy the footprint is the index support.
+    octree.set_mode(CacheMode::Interpolate);
+    brute.set_mode(CacheMode::Interpolate);
+    let at = QueryPoint::new(p, Vec3::Z);
+    // Outside in exact arithmetic: no record contributes, whatever the index.
+    assert_eq!(brute.lookup(&at).unwrap(), None);
+    assert_eq!(octree.lookup(&at).unwrap(), None);
 }
 
 // Defect 3: huge cell counts overflowed u32 and panicked while sampling.
@@ -640,9 +639,8 @@ proptest! {
             if let Ok(Some(i)) = cache.lookup(&q) {
                 prop_assert!(finite_interpolation(&i));
             }
-            match cache.lookup_point(&q, accuracy) {
-                Ok(Some(i)) => prop_assert!(finite_interpolation(&i)),
-                Ok(None) | Err(_) => {}
+            if let Ok(Some(i)) = cache.lookup_point(&q, accuracy) {
+                prop_assert!(finite_interpolation(&i));
             }
         }
     }
@@ -703,6 +701,51 @@ proptest! {
             for (i, &(c, r)) in records.iter().enumerate() {
                 if in_support(c, r, p) {
                     prop_assert!(seen.contains(&RecordId(i as u32)), "record {i} missed at {p:?}");
+                }
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Clusters of near-coincident records (the case neighbor clamping shortcuts) mixed with
+    /// spread ones, in any order: every overlapping pair keeps the triangle inequality
+    /// exactly, and R' = clamp(R) within [Rmin, Rmax].
+    #[test]
+    fn near_coincident_clusters_keep_the_clamping_invariants(
+        inserts in vec(
+            (0usize..3, -1.0f32..1.0, -1.0f32..1.0, prop_oneof![Just(1e-7f32), Just(1e-6), Just(1e-5), Just(1e-3), Just(0.3)], 0.0f32..3.0),
+            1..80,
+        ),
+        accuracy in 0.05f32..0.6,
+    ) {
+        let cache = IrradianceCache::builder(bounds())
+            .accuracy(accuracy)
+            .limits(SpacingLimits::World { min: 0.002, max: 0.2 })
+            .build()
+            .unwrap();
+        let centers = [Vec3::splat(5.0), Vec3::new(5.001, 5.0, 5.0), Vec3::new(2.0, 3.0, 4.0)];
+        for &(c, u, v, scale, r) in &inserts {
+            let p = centers[c] + Vec3::new(u, v, 0.0) * scale;
+            cache
+                .insert(&QueryPoint::new(p, Vec3::Z), &HemisphereEstimate::uniform(Vec3::ONE, r))
+                .unwrap();
+        }
+        let records = cache.records();
+        for rj in &records {
+            prop_assert!(rj.radius >= rj.radius_min && rj.radius <= rj.radius_max);
+            prop_assert_eq!(rj.radius, rj.radius_unclamped.clamp(rj.radius_min, rj.radius_max));
+            for rk in &records {
+                let d = rj.position.distance(rk.position);
+                if d < accuracy * (rj.radius + rk.radius) {
+                    prop_assert!(
+                        rj.radius_unclamped <= rk.radius_unclamped + d,
+                        "R_j = {} > R_k + d = {} + {d}",
+                        rj.radius_unclamped,
+                        rk.radius_unclamped
+                    );
                 }
             }
         }

@@ -138,7 +138,7 @@ impl StratifiedParams {
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_cells(self.polar_cells, self.azimuthal_cells)?;
         let g = self.grazing_angle;
-        if !(g >= 0.0 && g <= std::f32::consts::FRAC_PI_2) {
+        if !(0.0..=std::f32::consts::FRAC_PI_2).contains(&g) {
             return Err(ConfigError::InvalidSampler(
                 "grazing angle must be in [0, π/2] radians",
             ));
