@@ -40,8 +40,9 @@ pub trait CacheQuery {
 
 /// A plain [`CacheQuery`]: the sanitised form the cache works with internally.
 ///
-/// [`QueryPoint::from_query`] checks and normalises any [`CacheQuery`]; a `QueryPoint` built
-/// by hand is used as it is.
+/// [`QueryPoint::from_query`] checks and normalises any [`CacheQuery`]; every entry point of
+/// the cache (also [`crate::IrradianceCache::lookup_point`]) runs it, so a `QueryPoint` built
+/// by hand with public fields is checked too.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QueryPoint {
     /// World-space position.
