@@ -688,19 +688,29 @@ proptest! {
         max_depth in prop_oneof![Just(0u32), Just(1), Just(20), Just(u32::MAX)],
         max_growth in prop_oneof![Just(0u32), Just(1), Just(64), Just(u32::MAX)],
         records in vec((position(), prop_oneof![Just(f32::from_bits(1)), 1e-30f32..1e-20, 0.001f32..10.0, 1e20f32..1e30]), 1..12),
+        corners in (extreme_vec3(), extreme_vec3()),
     ) {
         let params = OctreeParams { max_depth, max_growth };
-        let mut tree = Octree::with_params(bounds(), params);
-        for (i, &(p, r)) in records.iter().enumerate() {
-            tree.insert(RecordId(i as u32), p, r);
-        }
-        prop_assert!(tree.node_count() < 100_000);
-        for &(p, _) in &records {
-            let mut seen = Vec::new();
-            tree.visit_point(p, |id| seen.push(id));
-            for (i, &(c, r)) in records.iter().enumerate() {
-                if in_support(c, r, p) {
-                    prop_assert!(seen.contains(&RecordId(i as u32)), "record {i} missed at {p:?}");
+        // Any initial box, valid or not (an invalid one falls back to a unit cube).
+        for initial in [bounds(), Aabb::new(corners.0, corners.1)] {
+            let mut tree = Octree::with_params(initial, params);
+            let mut single = SingleReferenceOctree::with_bounds(initial);
+            for (i, &(p, r)) in records.iter().enumerate() {
+                tree.insert(RecordId(i as u32), p, r);
+                single.insert(RecordId(i as u32), p, r);
+            }
+            prop_assert!(tree.node_count() < 100_000);
+            for &(p, _) in &records {
+                let mut seen = Vec::new();
+                tree.visit_point(p, |id| seen.push(id));
+                let mut seen_single = Vec::new();
+                single.visit_point(p, |id| seen_single.push(id));
+                for (i, &(c, r)) in records.iter().enumerate() {
+                    if in_support(c, r, p) {
+                        let id = RecordId(i as u32);
+                        prop_assert!(seen.contains(&id), "record {i} missed at {p:?}");
+                        prop_assert!(seen_single.contains(&id), "record {i} missed at {p:?}");
+                    }
                 }
             }
         }
