@@ -23,8 +23,8 @@
 //! path (d ≥ 0), so a finalised record cannot be lowered again.
 //!
 //! Near-coincident records would still cost one neighbour query each (n² work for n records
-//! at one spot). Records within θ = 2⁻¹² R'ⱼ of the new record j that shrink are therefore set
-//! to Rⱼ itself (at most θ below the triangle bound Rⱼ + d) and need no query of their own:
+//! at one spot). Records within θ = 2⁻¹² a·R'ⱼ of the new record j that shrink are therefore
+//! set to Rⱼ itself (at most θ below the triangle bound Rⱼ + d) and need no query of their own:
 //! every record they overlap is found by one query around j, grown to cover their regions,
 //! and gets Rₓ ≤ Rⱼ + max(0, d − 2θ − 2·10⁻⁶ d), which no longer exceeds Rⱼ + ‖pₖ − pₓ‖ for
 //! any of them (‖pₖ − pₓ‖ ≥ d − θ, the extra margin covers f32 rounding). Without
@@ -38,7 +38,8 @@ use crate::record::{Record, RecordId};
 use crate::spacing::reclamp;
 use crate::store::RecordStore;
 
-/// Records closer than this fraction of the new record's R' count as near-coincident.
+/// Records closer than this fraction of the new record's influence radius (a·R') count as
+/// near-coincident.
 pub const NEAR_COINCIDENT: f32 = 1.0 / 4096.0;
 
 /// What neighbor clamping changed for one insertion.
@@ -152,11 +153,12 @@ pub fn propagate<I: RecordIndex>(
     scratch.finalise(start);
     let source = store.records()[start.index()];
     let r_start = source.radius_unclamped;
-    let theta = NEAR_COINCIDENT * source.radius;
+    let base = influence(&source);
+    // θ ≪ the footprint, so near-coincident records always overlap the new one.
+    let theta = NEAR_COINCIDENT * base;
     let mut neighbors = std::mem::take(&mut scratch.neighbors);
     // One query, grown by θ so that it usually also covers the near-coincident records'
     // neighbours; without near-coincident records only the overlapping ones are relaxed.
-    let base = influence(&source);
     let mut queried = (base + theta) * (1.0 + 1e-6);
     store.overlapping_unordered(source.position, queried, influence, &mut neighbors);
 
