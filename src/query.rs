@@ -52,8 +52,9 @@ pub trait CacheQuery {
 
 /// A plain [`CacheQuery`]: the sanitised form the cache works with internally.
 ///
-/// [`QueryPoint::from_query`] checks and normalises any [`CacheQuery`]; a `QueryPoint` built
-/// by hand is used as it is.
+/// [`QueryPoint::from_query`] checks and normalises any [`CacheQuery`]; every entry point of
+/// the cache (also [`crate::IrradianceCache::lookup_point`]) runs it, so a `QueryPoint` built
+/// by hand with public fields is checked too.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QueryPoint {
     /// World-space position.
@@ -74,12 +75,14 @@ pub struct QueryPoint {
 }
 
 impl QueryPoint {
-    /// A query with only a position and a normal (normalised here; a zero normal stays zero
-    /// and is rejected by the cache).
+    /// A query with only a position and a normal, normalised here after dividing by its
+    /// largest component, so huge (1e30), tiny (1e-30) and subnormal normals keep their
+    /// direction. A zero, NaN or infinite normal becomes zero and is rejected by the cache
+    /// ([`QueryError::DegenerateNormal`]).
     pub fn new(position: Vec3, normal: Vec3) -> Self {
         Self {
             position,
-            normal: normal.normalize_or_zero(),
+            normal: unit_normal(normal).unwrap_or(Vec3::ZERO),
             geometric_normal: None,
             projected_pixel_size: None,
             pixel: None,
@@ -129,13 +132,15 @@ impl QueryPoint {
     ///
     /// # Errors
     /// * [`QueryError::NonFinitePosition`] if a coordinate is NaN or infinite;
-    /// * [`QueryError::DegenerateNormal`] if the normal is zero or not finite.
+    /// * [`QueryError::DegenerateNormal`] if the normal is zero or not finite (any other
+    ///   normal, however small or large, is rescaled).
     ///
     /// # Sanitisation
     /// The normals are normalised and the geometric normal turned to the shading normal's
     /// side; a geometric normal that is zero, not finite or perpendicular to the shading
-    /// normal is dropped (the shading normal stands in for it). A projected pixel size that is not positive and finite, and
-    /// a time that is not finite, are dropped (treated as unknown).
+    /// normal is dropped (the shading normal stands in for it). A projected pixel size that
+    /// is not positive and finite, and a time that is not finite, are dropped (treated as
+    /// unknown).
     pub fn from_query<Q: CacheQuery + ?Sized>(query: &Q) -> Result<Self, QueryError> {
         let position = query.position();
         if !position.is_finite() {

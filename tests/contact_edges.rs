@@ -71,7 +71,8 @@ fn params(contact_pixels: f32) -> StratifiedParams {
 }
 
 fn irradiance(gap: f32, x: f32, contact_pixels: f32) -> (f32, bool) {
-    let mut sampler = StratifiedSampler::new(edge_caster(gap), params(contact_pixels));
+    let mut sampler = StratifiedSampler::new(edge_caster(gap), params(contact_pixels))
+        .expect("valid sampler parameters");
     let e = sampler.sample(&floor_point(x));
     (e.irradiance.x, e.contact_resampled)
 }
@@ -134,7 +135,8 @@ fn the_cache_has_no_blotch_along_the_edge() {
     let cache = IrradianceCache::builder(Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0)))
         .build()
         .expect("valid configuration");
-    let mut sampler = StratifiedSampler::new(edge_caster(0.0), StratifiedParams::default());
+    let mut sampler = StratifiedSampler::new(edge_caster(0.0), StratifiedParams::default())
+        .expect("valid sampler parameters");
     let edge = cache
         .get_or_insert_with(&floor_point(0.0), &mut sampler)
         .expect("valid query")
@@ -152,7 +154,8 @@ fn the_cache_has_no_blotch_along_the_edge() {
 #[test]
 fn a_caster_that_touches_everywhere_gives_a_minimum_radius_record() {
     let touching = |_: &SampleRay| SampleResult::hit(0.0, Vec3::ONE);
-    let mut sampler = StratifiedSampler::new(touching, StratifiedParams::default());
+    let mut sampler = StratifiedSampler::new(touching, StratifiedParams::default())
+        .expect("valid sampler parameters");
     let estimate = sampler.sample(&floor_point(0.0));
     assert!(estimate.contact_resampled, "moved once, to no avail");
     assert_eq!(estimate.harmonic_mean_distance, 0.0);
@@ -180,7 +183,8 @@ fn a_caster_that_leaks_half_its_rays_gives_smooth_records() {
         let l = if ray.direction.x < 0.0 { 5.0 } else { 1.0 };
         SampleResult::escaped(Vec3::splat(l))
     };
-    let mut sampler = StratifiedSampler::new(leaking, StratifiedParams::default());
+    let mut sampler = StratifiedSampler::new(leaking, StratifiedParams::default())
+        .expect("valid sampler parameters");
     let values: Vec<f32> = [0.0, 0.1, 0.2, 0.3]
         .iter()
         .map(|&x| sampler.sample(&floor_point(x)).irradiance.x)

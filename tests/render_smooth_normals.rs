@@ -73,7 +73,7 @@ fn compare(max_depth: u32, geometric_normal: bool) -> Comparison {
         azimuthal_cells: 75,
         ..StratifiedParams::default()
     };
-    let mut sampler = StratifiedSampler::new(caster, params);
+    let mut sampler = StratifiedSampler::new(caster, params).expect("valid sampler parameters");
     let mut out = Comparison {
         points: 0,
         path: 0.0,
@@ -183,6 +183,7 @@ fn records_that_carry_the_sky_keep_the_whole_image() {
                     secondary: None,
                 };
                 let e = StratifiedSampler::new(caster, params)
+                    .expect("valid sampler parameters")
                     .sample(&query)
                     .irradiance;
                 let l = integrator.irradiance_cached(&ray, &hit, Some(e), 256, 0, &mut rng);
