@@ -10,6 +10,10 @@ use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::ray::{Ray as BvhRay, RayHit};
 use obvhs::triangle::Triangle as BvhTriangle;
 
+/// How far behind its origin every ray starts (see [`Bvh::ray`]): twice obvhs's CWBVH near
+/// clip of 10⁻⁴.
+const NEAR_CLIP: f32 = 2e-4;
+
 /// A BVH over a set of triangles, each tagged with the caller's id.
 pub struct Bvh {
     /// `None` for an empty set.
@@ -73,18 +77,38 @@ impl Bvh {
         self.triangles.is_empty()
     }
 
+    /// The obvhs ray for `origin` + t·`direction`, t ∈ \[0, tmax\], started [`NEAR_CLIP`]
+    /// behind the origin.
+    ///
+    /// CWBVH traversal skips every node a ray leaves before t = 10⁻⁴ (an absolute near
+    /// clip in its box test), so a surface closer than that to the origin — the wall beside a
+    /// point on a concave edge — is never hit. Starting the ray `NEAR_CLIP` earlier, with
+    /// `tmin = NEAR_CLIP` for the triangle test, moves that clip behind the origin; callers
+    /// subtract `NEAR_CLIP` from the distances.
+    ///
+    /// Negative zeros in the direction become positive (x + 0 = +0): with them, obvhs's
+    /// Möller–Trumbore test, which rejects a −0 barycentric, missed every axis-aligned ray.
     fn ray(origin: Vec3, direction: Vec3, tmax: f32) -> BvhRay {
-        BvhRay::new(Vec3A::from(origin), Vec3A::from(direction), 0.0, tmax)
+        let direction = direction + Vec3::ZERO;
+        BvhRay::new(
+            Vec3A::from(origin - direction * NEAR_CLIP),
+            Vec3A::from(direction),
+            NEAR_CLIP,
+            tmax + NEAR_CLIP,
+        )
     }
 
-    /// The closest hit within `(0, tmax]`: distance and triangle id.
+    /// The closest hit within `[0, tmax]`: distance and triangle id.
     pub fn closest(&self, origin: Vec3, direction: Vec3, tmax: f32) -> Option<(f32, u32)> {
         let bvh = self.bvh.as_ref()?;
         let mut hit = RayHit::none();
         let found = bvh.ray_traverse(Self::ray(origin, direction, tmax), &mut hit, |ray, i| {
             self.triangles[i].intersect(ray)
         });
-        found.then(|| (hit.t, self.ids[hit.primitive_id as usize]))
+        found.then(|| {
+            let t = (hit.t - NEAR_CLIP).max(0.0);
+            (t, self.ids[hit.primitive_id as usize])
+        })
     }
 
     /// Whether anything lies within `(0, tmax)` along the ray.

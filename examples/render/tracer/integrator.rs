@@ -570,8 +570,22 @@ impl RecordCaster<'_> {
 impl RayCaster for RecordCaster<'_> {
     fn trace(&self, ray: &SampleRay) -> SampleResult {
         let scene = self.integrator.scene;
-        // Off the geometric plane: the shading normal can point into a neighbouring face.
-        let origin = ray.origin + ray.geometric_normal * scene.offset.epsilon(ray.origin);
+        let epsilon = scene.offset.epsilon(ray.origin);
+        // Off the geometric plane (the shading normal can point into a neighbouring face),
+        // then half that offset back along the ray: a surface through the shading point — the
+        // wall at a concave edge the point lies on — is hit at ≈ 0 and reported, as the
+        // sampler's contact handling needs, instead of being skipped at t = 0. Distances are
+        // measured from the shading point.
+        let back = 0.5 * epsilon;
+        let origin = ray.origin + ray.geometric_normal * epsilon - ray.direction * back;
+        let result = |hit: &Hit, radiance: Vec3| {
+            let distance = (hit.t - back).max(0.0);
+            if hit.front_face {
+                SampleResult::hit(distance, radiance)
+            } else {
+                SampleResult::hit_back_face(distance, radiance)
+            }
+        };
         let mut rng = Pcg32::new(ray.seed, 0x1c);
         if let Some(secondary) = &self.secondary {
             let traced = Ray::new(origin, ray.direction, 0.0);
@@ -587,11 +601,7 @@ impl RayCaster for RecordCaster<'_> {
                     e2,
                     &mut rng,
                 );
-                return if hit.front_face {
-                    SampleResult::hit(hit.t, radiance)
-                } else {
-                    SampleResult::hit_back_face(hit.t, radiance)
-                };
+                return result(&hit, radiance);
             }
         }
         let start = PathStart {
@@ -609,8 +619,7 @@ impl RayCaster for RecordCaster<'_> {
         };
         match self.integrator.trace(start, &mut rng) {
             (_, None) => self.escaped(),
-            (radiance, Some(hit)) if hit.front_face => SampleResult::hit(hit.t, radiance.total()),
-            (radiance, Some(hit)) => SampleResult::hit_back_face(hit.t, radiance.total()),
+            (radiance, Some(hit)) => result(&hit, radiance.total()),
         }
     }
 }
