@@ -8,6 +8,8 @@
 //! cargo run --release --example render -- --reference out-ref
 //! cargo run --release --example render -- --scene glossy --passes 1 --weight ward
 //! cargo run --release --example render -- --scene atrium --export-obj atrium.obj
+//! cargo run --release --example render -- --scene veach-ajar --width 320   # 320×180
+//! cargo run --release --example render -- --scene my-scene.xml             # Mitsuba 0.5 XML
 //! ```
 //!
 //! Writes `render.exr`/`.png` (final image), `indirect.exr`/`.png` (indirect light only)
@@ -34,6 +36,7 @@ use irradiance_cache::{
 use tracer::camera::{Camera, CameraPose};
 use tracer::image::{Image, pixels_overlay, radius_range, ramp_legend, records_overlay};
 use tracer::light::LightSelection;
+use tracer::mitsuba::{Conductors, load_mitsuba};
 use tracer::obj::{export_obj, load_obj};
 use tracer::procedural::{SCENE_NAMES, procedural_scene};
 use tracer::render::{
@@ -140,17 +143,19 @@ fn parse_vec3(s: &str) -> Result<Vec3, String> {
 #[derive(Debug, Parser)]
 #[command(name = "render", version)]
 struct Args {
-    /// A procedural scene (cornell, thin, cracks, corner, glossy, motion, atrium) or a path
-    /// to an OBJ file.
+    /// A named scene (cornell, thin, cracks, corner, glossy, motion, atrium, veach-ajar,
+    /// veach-ajar-glossy, courtyard), or a path to an OBJ file or a Mitsuba 0.5 XML scene.
     #[arg(long, default_value = "cornell")]
     scene: String,
     /// Write the scene as OBJ + MTL to this path and exit.
     #[arg(long, value_name = "PATH")]
     export_obj: Option<PathBuf>,
-    #[arg(long, default_value_t = 256)]
-    width: u32,
-    #[arg(long, default_value_t = 256)]
-    height: u32,
+    /// Image width [default: 256].
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height [default: 256, or the width at the aspect ratio of the scene's film].
+    #[arg(long)]
+    height: Option<u32>,
     /// Samples per pixel [default: 1 for ic (or the scene's suggestion), 64 for path].
     #[arg(long)]
     spp: Option<u32>,
@@ -328,11 +333,15 @@ fn load_scene(name: &str) -> Result<SceneData, String> {
     let path = Path::new(name);
     if !path.is_file() {
         return Err(format!(
-            "unknown scene '{name}': neither one of {} nor an OBJ file",
+            "unknown scene '{name}': neither one of {} nor an OBJ or Mitsuba XML file",
             SCENE_NAMES.join(", ")
         ));
     }
-    let (data, warnings) = load_obj(path)?;
+    let (data, warnings) = if path.extension().is_some_and(|e| e == "xml") {
+        load_mitsuba(path, Conductors::Diffuse)?
+    } else {
+        load_obj(path)?
+    };
     for w in warnings {
         eprintln!("warning: {w}");
     }
@@ -469,6 +478,21 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
     Ok(s)
 }
 
+/// The image size: the arguments, else 256 wide and as high as the scene's film aspect
+/// ratio makes it (256 without one).
+fn image_size(args: &Args, scene: &Scene) -> (u32, u32) {
+    let aspect = scene
+        .resolution
+        .filter(|&(w, h)| w > 0 && h > 0)
+        .map_or(1.0, |(w, h)| f64::from(h) / f64::from(w));
+    match (args.width, args.height) {
+        (Some(w), Some(h)) => (w, h),
+        (Some(w), None) => (w, ((f64::from(w) * aspect).round() as u32).max(1)),
+        (None, Some(h)) => (((f64::from(h) / aspect).round() as u32).max(1), h),
+        (None, None) => (256, ((256.0 * aspect).round() as u32).max(1)),
+    }
+}
+
 fn camera_from(args: &Args, scene: &Scene) -> Camera {
     let fov = args
         .fov
@@ -483,7 +507,8 @@ fn camera_from(args: &Args, scene: &Scene) -> Camera {
         up: args.up.unwrap_or(base.up),
         fov_degrees: fov,
     };
-    Camera::new(pose, args.width, args.height)
+    let (width, height) = image_size(args, scene);
+    Camera::new(pose, width, height)
 }
 
 fn on_off(b: bool) -> &'static str {
@@ -491,7 +516,7 @@ fn on_off(b: bool) -> &'static str {
 }
 
 fn run(args: Args) -> Result<(), String> {
-    if args.width == 0 || args.height == 0 {
+    if args.width == Some(0) || args.height == Some(0) {
         return Err("--width and --height must be positive".into());
     }
     if let Some(n) = args.threads {
@@ -546,8 +571,8 @@ fn run(args: Args) -> Result<(), String> {
         p.target.to_array(),
         p.up.to_array(),
         p.fov_degrees,
-        args.width,
-        args.height,
+        camera.width,
+        camera.height,
         settings.spp,
         rayon::current_num_threads()
     );

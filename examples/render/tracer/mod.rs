@@ -2,6 +2,7 @@
 //!
 //! One concept per module:
 //! * [`scene`]: triangles, materials, emitters, sky and motion; [`obj`]: OBJ/MTL in and out;
+//!   [`mitsuba`]: a Mitsuba 0.5 XML subset;
 //!   [`procedural`]: the named test scenes;
 //! * [`bvh`]: obvhs CWBVH closest-hit and occlusion queries; [`ray`]: rays, hits and
 //!   self-intersection-free spawning;
@@ -20,6 +21,7 @@ pub mod image;
 pub mod integrator;
 pub mod light;
 pub mod material;
+pub mod mitsuba;
 pub mod obj;
 pub mod procedural;
 pub mod ray;

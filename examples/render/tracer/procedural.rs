@@ -9,6 +9,9 @@
 //! | `glossy` | a glossy floor and glossy objects: diffuse-only records, glossy path tracing |
 //! | `motion` | a box moving over the shutter: reprojected lookups, motion blur |
 //! | `atrium` | a hall with columns and arches (> 50k triangles) lit through a roof opening |
+//! | `veach-ajar` | Bitterli's Mitsuba scene (`examples/scenes/veach-ajar/`): a room lit through a door left ajar |
+//! | `veach-ajar-glossy` | the same with its metals (floor, hinges, handle) as Phong lobes |
+//! | `courtyard` | an arcaded cloister (> 50k triangles, smooth `vn` normals everywhere) under an open sky |
 //!
 //! Units are metres (the Cornell box keeps its millimetres), y is up.
 
@@ -20,18 +23,29 @@ use irradiance_cache::glam::{Quat, Vec3};
 use super::camera::CameraPose;
 use super::light::{Sky, Sun};
 use super::material::Material;
+use super::mitsuba::{Conductors, load_mitsuba};
 use super::obj::load_obj;
 use super::scene::{Motion, SceneData, Triangle};
 
 /// The names accepted by [`procedural_scene`].
-pub const SCENE_NAMES: [&str; 7] = [
-    "cornell", "thin", "cracks", "corner", "glossy", "motion", "atrium",
+pub const SCENE_NAMES: [&str; 10] = [
+    "cornell",
+    "thin",
+    "cracks",
+    "corner",
+    "glossy",
+    "motion",
+    "atrium",
+    "veach-ajar",
+    "veach-ajar-glossy",
+    "courtyard",
 ];
 
 /// The scene called `name`, or `None` for an unknown name.
 ///
 /// # Errors
-/// Only `cornell` can fail, if `examples/scenes/cornell-box.obj` cannot be loaded.
+/// Only the scenes read from `examples/scenes/` (`cornell`, `veach-ajar`) can fail, if
+/// their files cannot be loaded.
 pub fn procedural_scene(name: &str) -> Option<Result<SceneData, String>> {
     Some(match name {
         "cornell" => cornell(),
@@ -41,6 +55,9 @@ pub fn procedural_scene(name: &str) -> Option<Result<SceneData, String>> {
         "glossy" => Ok(glossy()),
         "motion" => Ok(motion()),
         "atrium" => Ok(atrium()),
+        "veach-ajar" => veach_ajar(Conductors::Diffuse),
+        "veach-ajar-glossy" => veach_ajar(Conductors::Glossy),
+        "courtyard" => Ok(courtyard()),
         _ => return None,
     })
 }
@@ -66,11 +83,31 @@ pub fn cornell() -> Result<SceneData, String> {
     Ok(data)
 }
 
+/// Veach Ajar (Bitterli's Mitsuba 0.5 version, CC0), read from
+/// `examples/scenes/veach-ajar/scene.xml` with its own camera and 16:9 film. Warnings are
+/// errors: the shipped copy loads cleanly.
+pub fn veach_ajar(conductors: Conductors) -> Result<SceneData, String> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/veach-ajar/scene.xml");
+    let (mut data, warnings) = load_mitsuba(&path, conductors)?;
+    if let Some(w) = warnings.first() {
+        return Err(w.clone());
+    }
+    data.name = match conductors {
+        Conductors::Diffuse => "veach-ajar",
+        Conductors::Glossy => "veach-ajar-glossy",
+    }
+    .into();
+    Ok(data)
+}
+
 /// Accumulates triangles and materials.
 struct Builder {
     data: SceneData,
     /// New triangles are flagged moving.
     moving: bool,
+    /// Flat triangles get their face normal as vertex normals (so an export writes `vn`
+    /// for every vertex, as modelling tools do).
+    flat_normals: bool,
 }
 
 impl Builder {
@@ -81,6 +118,7 @@ impl Builder {
                 ..SceneData::default()
             },
             moving: false,
+            flat_normals: false,
         }
     }
 
@@ -90,6 +128,11 @@ impl Builder {
     }
 
     fn triangle(&mut self, vertices: [Vec3; 3], normals: Option<[Vec3; 3]>, material: u32) {
+        let v = &vertices;
+        let normals = normals.or_else(|| {
+            let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
+            (self.flat_normals && n != Vec3::ZERO).then_some([n; 3])
+        });
         self.data.triangles.push(Triangle {
             vertices,
             normals,
@@ -646,6 +689,377 @@ pub fn atrium() -> SceneData {
         target: Vec3::new(20.0, 4.0, 6.0),
         up: Vec3::Y,
         fov_degrees: 65.0,
+    });
+    data
+}
+
+/// A triangle `a, b, c` wound so that its face normal points along `facing`.
+/// Degenerate triangles (where a spandrel meets its arch) are left out.
+fn facing_triangle(b: &mut Builder, v: [Vec3; 3], n: Option<[Vec3; 3]>, facing: Vec3, m: u32) {
+    let cross = (v[1] - v[0]).cross(v[2] - v[0]);
+    if cross.length_squared() <= 1e-12 {
+        return;
+    }
+    if cross.dot(facing) >= 0.0 {
+        b.triangle(v, n, m);
+    } else {
+        b.triangle([v[0], v[2], v[1]], n.map(|n| [n[0], n[2], n[1]]), m);
+    }
+}
+
+/// A quad `a, b, c, d` (in order around it) facing `facing`, flat.
+fn facing_quad(b: &mut Builder, q: [Vec3; 4], facing: Vec3, m: u32) {
+    facing_triangle(b, [q[0], q[1], q[2]], None, facing, m);
+    facing_triangle(b, [q[0], q[2], q[3]], None, facing, m);
+}
+
+/// A wall on the vertical plane through `origin` spanned by the unit `along` and y, from
+/// u = 0 to `length` and y = 0 to `height`, facing `facing`, with rectangular `doors`
+/// (centre u, width, height) cut from its foot. Each door opens into a closed corridor
+/// `depth` deep behind the wall (against `facing`): dark openings lit only from the front.
+#[allow(clippy::too_many_arguments)]
+fn wall_with_doors(
+    b: &mut Builder,
+    origin: Vec3,
+    along: Vec3,
+    length: f32,
+    height: f32,
+    facing: Vec3,
+    doors: &[(f32, f32, f32)],
+    depth: f32,
+    wall: u32,
+    corridor: u32,
+) {
+    let p = |u: f32, y: f32| origin + along * u + Vec3::Y * y;
+    let mut u = 0.0;
+    for &(centre, width, door_height) in doors {
+        let (u0, u1) = (centre - 0.5 * width, centre + 0.5 * width);
+        facing_quad(
+            b,
+            [p(u, 0.0), p(u0, 0.0), p(u0, height), p(u, height)],
+            facing,
+            wall,
+        );
+        facing_quad(
+            b,
+            [
+                p(u0, door_height),
+                p(u1, door_height),
+                p(u1, height),
+                p(u0, height),
+            ],
+            facing,
+            wall,
+        );
+        // The corridor: floor, ceiling, sides and end, facing inwards.
+        let back = -facing * depth;
+        let q = |u: f32, y: f32, d: f32| p(u, y) + back * d;
+        for (quad, n) in [
+            (
+                [
+                    q(u0, 0.0, 0.0),
+                    q(u1, 0.0, 0.0),
+                    q(u1, 0.0, 1.0),
+                    q(u0, 0.0, 1.0),
+                ],
+                Vec3::Y,
+            ),
+            (
+                [
+                    q(u0, door_height, 0.0),
+                    q(u1, door_height, 0.0),
+                    q(u1, door_height, 1.0),
+                    q(u0, door_height, 1.0),
+                ],
+                -Vec3::Y,
+            ),
+            (
+                [
+                    q(u0, 0.0, 0.0),
+                    q(u0, door_height, 0.0),
+                    q(u0, door_height, 1.0),
+                    q(u0, 0.0, 1.0),
+                ],
+                along,
+            ),
+            (
+                [
+                    q(u1, 0.0, 0.0),
+                    q(u1, door_height, 0.0),
+                    q(u1, door_height, 1.0),
+                    q(u1, 0.0, 1.0),
+                ],
+                -along,
+            ),
+            (
+                [
+                    q(u0, 0.0, 1.0),
+                    q(u1, 0.0, 1.0),
+                    q(u1, door_height, 1.0),
+                    q(u0, door_height, 1.0),
+                ],
+                facing,
+            ),
+        ] {
+            facing_quad(b, quad, n, corridor);
+        }
+        u = u1;
+    }
+    facing_quad(
+        b,
+        [p(u, 0.0), p(length, 0.0), p(length, height), p(u, height)],
+        facing,
+        wall,
+    );
+}
+
+/// One arcade: `bays` semicircular arches of `spacing` between column centres, from
+/// `start` along the unit `along`, springing at `spring` height, with the spandrel wall
+/// above them up to `top` and a solid wall from `top` to `parapet`; `depth` thick. Columns
+/// (smooth cylinders on square bases, under square capitals) stand at every bay end.
+#[allow(clippy::too_many_arguments)]
+fn arcade(
+    b: &mut Builder,
+    start: Vec3,
+    along: Vec3,
+    bays: u32,
+    spacing: f32,
+    spring: f32,
+    top: f32,
+    parapet: f32,
+    depth: f32,
+    column_radius: f32,
+    material: u32,
+) {
+    let across = along.cross(Vec3::Y).normalize();
+    let segments = 48;
+    let (r0, r1) = (0.5 * spacing - column_radius, 0.5 * spacing);
+    for i in 0..=bays {
+        let c = start + along * (spacing * i as f32);
+        b.cylinder(
+            c + Vec3::Y * 0.3,
+            column_radius,
+            spring - 0.6,
+            48,
+            16,
+            material,
+        );
+        b.cuboid(
+            c + Vec3::Y * 0.15,
+            Vec3::new(0.45, 0.15, 0.45),
+            0.0,
+            material,
+        );
+        b.cuboid(
+            c + Vec3::Y * (spring - 0.15),
+            Vec3::new(0.42, 0.15, 0.42),
+            0.0,
+            material,
+        );
+    }
+    let half = across * (0.5 * depth);
+    for i in 0..bays {
+        let centre = start + along * (spacing * (i as f32 + 0.5)) + Vec3::Y * spring;
+        let dir = |k: u32| {
+            let a = PI * k as f32 / segments as f32;
+            along * a.cos() + Vec3::Y * a.sin()
+        };
+        // Where the ray from the centre along `d` leaves the bay rectangle, and on which edge
+        // (0: the far side, 1: the top, 2: the near side).
+        let boundary = |d: Vec3| -> (Vec3, u32) {
+            let (cu, cy) = (d.dot(along), d.y);
+            let side = if cu.abs() > 1e-6 {
+                r1 / cu.abs()
+            } else {
+                f32::MAX
+            };
+            let up = if cy > 1e-6 {
+                (top - spring) / cy
+            } else {
+                f32::MAX
+            };
+            let edge = if up < side {
+                1
+            } else if cu > 0.0 {
+                0
+            } else {
+                2
+            };
+            (centre + d * side.min(up), edge)
+        };
+        for k in 0..segments {
+            let (d0, d1) = (dir(k), dir(k + 1));
+            let (i0, i1) = (centre + d0 * r0, centre + d1 * r0);
+            let (o0, o1) = (centre + d0 * r1, centre + d1 * r1);
+            // The intrados, smooth, facing the arch's centre.
+            let soffit = [i0 - half, i1 - half, i1 + half, i0 + half];
+            let ns = [-d0, -d1, -d1, -d0];
+            facing_triangle(
+                b,
+                [soffit[0], soffit[1], soffit[2]],
+                Some([ns[0], ns[1], ns[2]]),
+                -(d0 + d1),
+                material,
+            );
+            facing_triangle(
+                b,
+                [soffit[0], soffit[2], soffit[3]],
+                Some([ns[0], ns[2], ns[3]]),
+                -(d0 + d1),
+                material,
+            );
+            // Both faces: the arch ring and the spandrel above it.
+            let ((b0, e0), (b1, e1)) = (boundary(d0), boundary(d1));
+            for side in [-1.0, 1.0] {
+                let (s, n) = (half * side, across * side);
+                facing_quad(b, [i0 + s, o0 + s, o1 + s, i1 + s], n, material);
+                facing_quad(b, [o0 + s, b0 + s, b1 + s, o1 + s], n, material);
+                if e0 != e1 {
+                    let corner = centre
+                        + along * (if e0 == 0 { r1 } else { -r1 })
+                        + Vec3::Y * (top - spring);
+                    facing_triangle(b, [b0 + s, corner + s, b1 + s], None, n, material);
+                }
+            }
+        }
+    }
+    // The wall above: from `top` to `parapet`, the whole length and its top.
+    let length = spacing * bays as f32;
+    let wall_centre = start + along * (0.5 * length) + Vec3::Y * (0.5 * (top + parapet));
+    let half_size = (along * (0.5 * length + 0.45)).abs()
+        + (across * (0.5 * depth)).abs()
+        + Vec3::Y * (0.5 * (parapet - top));
+    b.cuboid(wall_centre, half_size, 0.0, material);
+}
+
+/// An arcaded cloister under an open sky: a 20 × 12 m court, open above, with arcades of
+/// smooth columns and semicircular arches on all four sides, 3.5 m deep walkways behind
+/// them under a flat roof, and outer walls pierced by doorways into dark corridors (6–10 m
+/// deep, lit only through their doors). Every vertex carries a `vn` normal: smooth on the
+/// columns and the arches' soffits, the face normal elsewhere. Sky only (no emitters, no
+/// sun): every light path enters through the open court. About 60k triangles.
+pub fn courtyard() -> SceneData {
+    let mut b = Builder::new("courtyard");
+    b.flat_normals = true;
+    let stone = b.material(Material::diffuse("stone", Vec3::new(0.62, 0.58, 0.52)));
+    let plaster = b.material(Material::diffuse("plaster", Vec3::new(0.7, 0.66, 0.58)));
+    let floor = b.material(Material::diffuse("paving", Vec3::new(0.42, 0.4, 0.36)));
+    let dark = b.material(Material::diffuse("corridor", Vec3::new(0.5, 0.47, 0.42)));
+    let (court_x, court_z, walk) = (20.0, 12.0, 3.5);
+    let (spring, top, roof, parapet) = (3.5, 5.6, 6.0, 7.0);
+    let (x0, x1, z0, z1) = (-walk, court_x + walk, -walk, court_z + walk);
+    // Paving under court and walkways; the walkways' roof (two-sided: its top is lit by the
+    // sky, its underside by the court).
+    b.plane(
+        Vec3::new(x0, 0.0, z0),
+        Vec3::new(x1, 0.0, z1),
+        Vec3::Y,
+        floor,
+    );
+    for (a, c) in [
+        (Vec3::new(x0, roof, z0), Vec3::new(x1, roof, -0.3)),
+        (Vec3::new(x0, roof, court_z + 0.3), Vec3::new(x1, roof, z1)),
+        (
+            Vec3::new(x0, roof, -0.3),
+            Vec3::new(-0.3, roof, court_z + 0.3),
+        ),
+        (
+            Vec3::new(court_x + 0.3, roof, -0.3),
+            Vec3::new(x1, roof, court_z + 0.3),
+        ),
+    ] {
+        b.plane(a, c, -Vec3::Y, plaster);
+    }
+    // Arcades: 8 bays of 2.5 m on the long sides, 5 of 2.4 m on the short ones.
+    for z in [0.0, court_z] {
+        arcade(
+            &mut b,
+            Vec3::new(0.0, 0.0, z),
+            Vec3::X,
+            8,
+            2.5,
+            spring,
+            top,
+            parapet,
+            0.6,
+            0.3,
+            stone,
+        );
+    }
+    for x in [0.0, court_x] {
+        arcade(
+            &mut b,
+            Vec3::new(x, 0.0, 0.0),
+            Vec3::Z,
+            5,
+            2.4,
+            spring,
+            top,
+            parapet,
+            0.6,
+            0.3,
+            stone,
+        );
+    }
+    // Outer walls, up to the parapet, with doorways into dark corridors.
+    let h = parapet;
+    let side_doors = [(6.5, 1.2, 2.6), (13.5, 1.2, 2.6), (20.5, 1.2, 2.6)];
+    wall_with_doors(
+        &mut b,
+        Vec3::new(x0, 0.0, z0),
+        Vec3::X,
+        x1 - x0,
+        h,
+        Vec3::Z,
+        &side_doors,
+        6.0,
+        plaster,
+        dark,
+    );
+    wall_with_doors(
+        &mut b,
+        Vec3::new(x0, 0.0, z1),
+        Vec3::X,
+        x1 - x0,
+        h,
+        -Vec3::Z,
+        &side_doors,
+        6.0,
+        plaster,
+        dark,
+    );
+    wall_with_doors(
+        &mut b,
+        Vec3::new(x0, 0.0, z0),
+        Vec3::Z,
+        z1 - z0,
+        h,
+        Vec3::X,
+        &[(9.5, 1.6, 3.0)],
+        8.0,
+        plaster,
+        dark,
+    );
+    wall_with_doors(
+        &mut b,
+        Vec3::new(x1, 0.0, z0),
+        Vec3::Z,
+        z1 - z0,
+        h,
+        -Vec3::X,
+        &[(9.5, 2.0, 4.0)],
+        10.0,
+        plaster,
+        dark,
+    );
+    let mut data = b.finish();
+    data.sky = Some(Sky::constant(Vec3::new(1.0, 1.05, 1.15)));
+    // In the south walkway, looking down it towards the far corner.
+    data.camera = Some(CameraPose {
+        eye: Vec3::new(-2.6, 1.6, -1.8),
+        target: Vec3::new(22.0, 2.0, 1.5),
+        up: Vec3::Y,
+        fov_degrees: 60.0,
     });
     data
 }

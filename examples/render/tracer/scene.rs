@@ -74,6 +74,9 @@ pub struct SceneData {
     /// Samples per pixel the scene needs to look converged with the cache (e.g. for
     /// motion blur), if more than one.
     pub suggested_spp: Option<u32>,
+    /// The image size the camera was set up for (its aspect ratio fixes the horizontal field
+    /// of view), if the scene file gives one.
+    pub resolution: Option<(u32, u32)>,
 }
 
 /// The moving object: its BVH at t = 0 and its motion.
@@ -97,6 +100,8 @@ pub struct Scene {
     pub offset: Offset,
     pub camera: Option<CameraPose>,
     pub suggested_spp: Option<u32>,
+    /// See [`SceneData::resolution`].
+    pub resolution: Option<(u32, u32)>,
 }
 
 /// What a scene uses, to enable only the matching features.
@@ -127,6 +132,7 @@ impl Scene {
             motion,
             camera,
             suggested_spp,
+            resolution,
         } = data;
         if materials.is_empty() {
             materials.push(Material::default_white());
@@ -211,6 +217,7 @@ impl Scene {
             bounds,
             camera,
             suggested_spp,
+            resolution,
         }
     }
 
