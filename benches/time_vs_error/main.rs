@@ -6,15 +6,29 @@
 //! cargo bench --bench time_vs_error -- --quick             # 128², fewer points: ~2 minutes
 //! cargo bench --bench time_vs_error -- --scene atrium      # any scene the example tracer loads
 //! cargo bench --bench time_vs_error -- --scene my.obj --width 320 --height 240
+//! cargo bench --bench time_vs_error -- --scene veach-ajar --quick  # 176×99, ≈ 5–10 minutes
+//! cargo bench --bench time_vs_error -- --scene my.obj --eye 1,1.7,6 --target 20,4,6 --fov 60
 //! ```
 //!
 //! Prints a table (method, settings, wall s, records, relative RMSE of the indirect and of
-//! the full image), ablations at equal record count, the record counts of the first-pass
-//! orders, the Hessian against the split sphere at equal records, writes the table as CSV and
-//! a log-log plot under `target/time_vs_error/`, and ends with the line
-//! `equal-error speedup vs path tracing: <X>x`: the time path tracing needs (from a c/√t fit
-//! of its points) to reach the indirect error of the most accurate cache run, divided by that
-//! run's time.
+//! the full image; for the indirect image also the bias mean(x)/mean(ref) − 1, the share of
+//! the squared error in the worst 1 % of the pixels and the relative RMSE after a 9 × 9 box
+//! blur of the signed difference, see [`metrics`]), ablations at equal record count, the
+//! record counts of the first-pass orders, the Hessian against the split sphere at equal
+//! records, writes the table as CSV and a log-log plot under `target/time_vs_error/`, and
+//! prints `equal-error speedup vs path tracing: <X>x`: the time path tracing needs (from a
+//! c/√t fit of its points) to reach the indirect error of the most accurate cache run,
+//! divided by that run's time; then `whole-image equal-error speedup vs path tracing: <X>x`,
+//! the same for the full image and the cache run with the lowest full-image error. Both fits
+//! are checked against log-log interpolation between the measured path points (printed
+//! beside them). The run ends with `<scene> bias: <X>%` (the cache run whose bias is largest
+//! in magnitude) and `<scene> equal-error speedup vs path tracing: <X>x` (the indirect one).
+//!
+//! In quick mode the reference has 1024 spp and path tracing runs at 4, 16 and 64 spp; for
+//! the interiors `veach-ajar` and `courtyard`, whose path-tracing noise is heavy-tailed,
+//! 4096 spp and 16, 64, 256 spp. The image is 256² (quick: 128²), or as many pixels at the aspect ratio of the scene's
+//! film (Veach Ajar, 16:9: 352×198, quick 176×99). `--eye x,y,z --target x,y,z --up x,y,z
+//! --fov f` override the scene's camera (fov vertical, degrees).
 //!
 //! Errors are relative RMSE (RMSE / mean of the reference) with the reference's own noise
 //! subtracted ([`metrics`]).
@@ -43,9 +57,14 @@ use irradiance_cache::{
     Weighting,
 };
 
-use metrics::{Reference, errors, fit_inverse_sqrt, reference_noise};
+use irradiance_cache::glam::Vec3;
+use metrics::{
+    Reference, bias, bias_noise, blurred_relative_rmse, errors, fit_inverse_sqrt,
+    interpolated_time, reference_noise, worst_percent_share,
+};
 use tracer::camera::{Camera, CameraPose};
 use tracer::light::LightSelection;
+use tracer::mitsuba::{Conductors, load_mitsuba};
 use tracer::render::{IntegratorKind, RenderOutput, RenderSettings, render};
 use tracer::scene::Scene;
 
@@ -84,8 +103,14 @@ type Variant = (&'static str, Box<dyn Fn(&mut RenderSettings)>);
 struct Options {
     quick: bool,
     scene: String,
-    width: u32,
-    height: u32,
+    /// Image size if given (else from the scene's film aspect, see [`image_size`]).
+    width: Option<u32>,
+    height: Option<u32>,
+    /// Camera overrides.
+    eye: Option<Vec3>,
+    target: Option<Vec3>,
+    up: Option<Vec3>,
+    fov: Option<f32>,
     reference_spp: u32,
     path_spp: Vec<u32>,
     cache_runs: Vec<CacheRun>,
@@ -111,6 +136,7 @@ impl Options {
         let mut runs = None;
         let mut multiplier = None;
         let mut study = None;
+        let (mut eye, mut target, mut up, mut fov) = (None, None, None, None);
         while let Some(arg) = args.next() {
             let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
             match arg.as_str() {
@@ -119,6 +145,10 @@ impl Options {
                 "--width" => width = Some(parse(&value("--width")?)?),
                 "--height" => height = Some(parse(&value("--height")?)?),
                 "--reference-spp" => reference_spp = Some(parse(&value("--reference-spp")?)?),
+                "--eye" => eye = Some(parse_vec3(&value("--eye")?)?),
+                "--target" => target = Some(parse_vec3(&value("--target")?)?),
+                "--up" => up = Some(parse_vec3(&value("--up")?)?),
+                "--fov" => fov = Some(parse(&value("--fov")?)?),
                 "--no-ablations" => ablations = false,
                 "--no-hessian" => hessian = false,
                 "--runs" => runs = Some(parse_runs(&value("--runs")?)?),
@@ -132,10 +162,13 @@ impl Options {
                 other => return Err(format!("unknown argument '{other}'")),
             }
         }
-        let (w, h, spp) = if quick {
-            (128, 128, 1024)
-        } else {
-            (256, 256, 8192)
+        // The interiors lit through openings (issue 10) have heavy-tailed path-tracing noise:
+        // in quick mode a 4× longer reference and path runs up to 256 spp.
+        let interior = INTERIORS.contains(&scene.as_str());
+        let spp = match (quick, interior) {
+            (true, false) => 1024,
+            (true, true) => 4096,
+            (false, _) => 8192,
         };
         let cache_runs = runs.unwrap_or_else(|| {
             // Record rays continued as paths (the tracer's default), then with a secondary
@@ -160,10 +193,16 @@ impl Options {
         Ok(Self {
             quick,
             scene,
-            width: width.unwrap_or(w),
-            height: height.unwrap_or(h),
+            width,
+            height,
+            eye,
+            target,
+            up,
+            fov,
             reference_spp: reference_spp.unwrap_or(spp),
-            path_spp: if quick {
+            path_spp: if quick && interior {
+                vec![16, 64, 256]
+            } else if quick {
                 vec![4, 16, 64]
             } else {
                 vec![16, 64, 256, 1024]
@@ -180,6 +219,9 @@ impl Options {
         })
     }
 }
+
+/// Scenes whose quick run takes a longer reference and longer path runs.
+const INTERIORS: [&str; 3] = ["veach-ajar", "veach-ajar-glossy", "courtyard"];
 
 /// `a:M:N:rls[:a2],…` — a2 the accuracy of a secondary cache for record rays (none if
 /// absent or 0).
@@ -202,6 +244,17 @@ fn parse_runs(s: &str) -> Result<Vec<CacheRun>, String> {
         .collect()
 }
 
+fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    match parse_list(s)?[..] {
+        [x, y, z] => Ok(Vec3::new(x, y, z)),
+        _ => Err(format!("expected x,y,z, got '{s}'")),
+    }
+}
+
+fn parse_list(s: &str) -> Result<Vec<f32>, String> {
+    s.split(',').map(|c| parse(c.trim())).collect()
+}
+
 fn parse<T: std::str::FromStr>(s: &str) -> Result<T, String> {
     s.parse().map_err(|_| format!("cannot parse '{s}'"))
 }
@@ -209,16 +262,45 @@ fn parse<T: std::str::FromStr>(s: &str) -> Result<T, String> {
 fn load_scene(name: &str) -> Result<Scene, String> {
     let data = match tracer::procedural::procedural_scene(name) {
         Some(scene) => scene?,
+        None if name.ends_with(".xml") => load_mitsuba(Path::new(name), Conductors::Diffuse)?.0,
         None => tracer::obj::load_obj(Path::new(name))?.0,
     };
     Ok(Scene::build(data, LightSelection::Power))
 }
 
-fn camera_for(scene: &Scene, width: u32, height: u32) -> Camera {
-    let fov = scene.camera.map_or(50.0, |c| c.fov_degrees);
-    let pose = scene
+/// The image size: the options', else `side`² pixels at the aspect ratio of the scene's
+/// film (width rounded to a multiple of 16), `side` = 128 quick, 256 otherwise.
+fn image_size(options: &Options, scene: &Scene) -> (u32, u32) {
+    let side = if options.quick { 128.0 } else { 256.0 };
+    let aspect = scene
+        .resolution
+        .filter(|&(w, h)| w > 0 && h > 0)
+        .map_or(1.0, |(w, h)| f64::from(w) / f64::from(h));
+    let w = options
+        .width
+        .unwrap_or(((side * aspect.sqrt() / 16.0).round() * 16.0) as u32)
+        .max(1);
+    let h = options
+        .height
+        .unwrap_or(((f64::from(w) / aspect).round() as u32).max(1));
+    (w, h)
+}
+
+/// The scene's camera (or one framing its bounds) with the options' overrides.
+fn camera_for(scene: &Scene, options: &Options, width: u32, height: u32) -> Camera {
+    let fov = options
+        .fov
+        .or(scene.camera.map(|c| c.fov_degrees))
+        .unwrap_or(50.0);
+    let base = scene
         .camera
         .unwrap_or_else(|| CameraPose::framing(&scene.bounds, fov));
+    let pose = CameraPose {
+        eye: options.eye.unwrap_or(base.eye),
+        target: options.target.unwrap_or(base.target),
+        up: options.up.unwrap_or(base.up),
+        fov_degrees: fov,
+    };
     Camera::new(pose, width, height)
 }
 
@@ -231,7 +313,16 @@ struct Run {
     records: usize,
     indirect: f64,
     full: f64,
+    /// mean(indirect) / mean(reference) − 1.
+    bias: f64,
+    /// Share of the indirect squared error in the worst 1 % of the pixels.
+    worst: f64,
+    /// Relative RMSE of the blurred indirect difference.
+    blurred: f64,
 }
+
+/// Radius of the box blur of the low-frequency error, pixels (a 9 × 9 window).
+const BLUR_RADIUS: u32 = 4;
 
 fn measure(
     method: &'static str,
@@ -241,6 +332,7 @@ fn measure(
 ) -> Run {
     let (indirect, full) = errors(&output.image, &output.indirect, reference);
     let t = output.timings;
+    let r = &reference.indirect;
     Run {
         method,
         settings,
@@ -248,6 +340,14 @@ fn measure(
         records: output.records.len(),
         indirect,
         full,
+        bias: bias(&output.indirect, r),
+        worst: worst_percent_share(&output.indirect, r),
+        blurred: blurred_relative_rmse(
+            &output.indirect,
+            r,
+            &reference.indirect_variance,
+            BLUR_RADIUS,
+        ),
     }
 }
 
@@ -365,22 +465,28 @@ fn main() {
 
 fn run(options: &Options) -> Result<(), String> {
     let scene = load_scene(&options.scene)?;
-    let camera = camera_for(&scene, options.width, options.height);
+    let (width, height) = image_size(options, &scene);
+    let camera = camera_for(&scene, options, width, height);
+    let p = camera.pose;
     println!(
-        "scene '{}' ({} triangles), {}x{}, {} threads{}",
+        "scene '{}' ({} triangles), {width}x{height}, {} threads{}; camera eye {:?} target {:?} \
+         fov {:.2}",
         scene.name,
         scene.triangle_count(),
-        options.width,
-        options.height,
         rayon::current_num_threads(),
-        if options.quick { ", quick" } else { "" }
+        if options.quick { ", quick" } else { "" },
+        p.eye.to_array(),
+        p.target.to_array(),
+        p.fov_degrees
     );
     let reference = reference::get(&options.out, &scene, &camera, options.reference_spp);
     println!(
-        "reference: {} spp; own noise {:.3}% (indirect), {:.3}% (full), subtracted below",
+        "reference: {} spp; own noise {:.3}% (indirect), {:.3}% (full), subtracted below; \
+         its uncertainty on the bias ±{:.3}%",
         reference.spp,
         100.0 * reference_noise(&reference.indirect, &reference.indirect_variance),
-        100.0 * reference_noise(&reference.full, &reference.full_variance)
+        100.0 * reference_noise(&reference.full, &reference.full_variance),
+        100.0 * bias_noise(&reference.indirect, &reference.indirect_variance)
     );
 
     let mut runs = Vec::new();
@@ -424,19 +530,23 @@ fn run(options: &Options) -> Result<(), String> {
     let mut table = String::new();
     let _ = writeln!(
         table,
-        "\n| method | settings | wall s | records | rel. RMSE indirect | rel. RMSE full |"
+        "\n| method | settings | wall s | records | rel. RMSE indirect | rel. RMSE full | \
+         bias indirect | worst 1 % share | blurred indirect |"
     );
-    let _ = writeln!(table, "|---|---|---:|---:|---:|---:|");
+    let _ = writeln!(table, "|---|---|---:|---:|---:|---:|---:|---:|---:|");
     for r in &runs {
         let _ = writeln!(
             table,
-            "| {} | {} | {:.2} | {} | {:.3}% | {:.3}% |",
+            "| {} | {} | {:.2} | {} | {:.3}% | {:.3}% | {:+.2}% | {:.1}% | {:.3}% |",
             r.method,
             r.settings,
             r.seconds,
             r.records,
             100.0 * r.indirect,
-            100.0 * r.full
+            100.0 * r.full,
+            100.0 * r.bias,
+            100.0 * r.worst,
+            100.0 * r.blurred
         );
     }
     print!("{table}{extra}");
@@ -446,15 +556,26 @@ fn run(options: &Options) -> Result<(), String> {
         scene
             .name
             .replace(|c: char| !c.is_ascii_alphanumeric(), "-"),
-        options.width,
-        options.height
+        width,
+        height
     );
-    let mut csv = String::from("method,settings,wall_s,records,rel_rmse_indirect,rel_rmse_full\n");
+    let mut csv = String::from(
+        "method,settings,wall_s,records,rel_rmse_indirect,rel_rmse_full,bias_indirect,\
+         worst1_share_indirect,blurred_rel_rmse_indirect\n",
+    );
     for r in &runs {
         let _ = writeln!(
             csv,
-            "{},{},{:.4},{},{:.6},{:.6}",
-            r.method, r.settings, r.seconds, r.records, r.indirect, r.full
+            "{},{},{:.4},{},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            r.method,
+            r.settings,
+            r.seconds,
+            r.records,
+            r.indirect,
+            r.full,
+            r.bias,
+            r.worst,
+            r.blurred
         );
     }
     let csv_path = options.out.join(format!("{stem}.csv"));
@@ -475,6 +596,51 @@ fn run(options: &Options) -> Result<(), String> {
         .ok_or("no cache run")?;
     let path_time = (c / best.indirect).powi(2);
     let speedup = path_time / best.seconds;
+    // The whole image: the cache run with the lowest full-image error, path tracing's own fit.
+    let path_full: Vec<(f64, f64)> = runs
+        .iter()
+        .filter(|r| r.method == "path")
+        .map(|r| (r.seconds, r.full))
+        .collect();
+    let c_full = fit_inverse_sqrt(&path_full);
+    let best_full = main_cache
+        .iter()
+        .copied()
+        .filter(|r| r.full > 0.0)
+        .min_by(|a, b| a.full.total_cmp(&b.full))
+        .ok_or("no cache run")?;
+    let path_time_full = (c_full / best_full.full).powi(2);
+    let speedup_full = path_time_full / best_full.seconds;
+    let check = |points: &[(f64, f64)], error: f64, fit_time: f64, seconds: f64| {
+        interpolated_time(points, error).map_or_else(
+            || "log-log interpolation: not enough points".to_owned(),
+            |(t, extrapolated)| {
+                format!(
+                    "log-log {}: {t:.1} s, {:.1}x (fit/interpolation time {:.2})",
+                    if extrapolated {
+                        "extrapolation beyond the measured points"
+                    } else {
+                        "interpolation"
+                    },
+                    t / seconds,
+                    fit_time / t
+                )
+            },
+        )
+    };
+    let check_indirect = check(&path_points, best.indirect, path_time, best.seconds);
+    let check_full = check(
+        &path_full,
+        best_full.full,
+        path_time_full,
+        best_full.seconds,
+    );
+    // The bias line: the main cache run whose bias is largest in magnitude.
+    let worst_bias = main_cache
+        .iter()
+        .map(|r| r.bias)
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(0.0);
 
     let fit: Vec<(f64, f64)> = {
         let t0 = runs.iter().map(|r| r.seconds).fold(f64::MAX, f64::min) / 2.0;
@@ -489,8 +655,17 @@ fn run(options: &Options) -> Result<(), String> {
     let series = [
         plot::Series {
             label: "path tracing: c/√t fit",
-            points: fit,
+            points: fit.clone(),
             color: plotters::style::RGBColor(150, 150, 150),
+            line: true,
+        },
+        plot::Series {
+            label: "path tracing (full image): c/√t fit",
+            points: fit
+                .iter()
+                .map(|&(t, e)| (t, e * c_full / c.max(1e-30)))
+                .collect(),
+            color: plotters::style::RGBColor(200, 200, 200),
             line: true,
         },
         plot::Series {
@@ -549,10 +724,7 @@ fn run(options: &Options) -> Result<(), String> {
             }
         }
     }
-    let title = format!(
-        "{}: run time against error ({}x{})",
-        scene.name, options.width, options.height
-    );
+    let title = format!("{}: run time against error ({width}x{height})", scene.name);
     if let Err(e) = plot::time_vs_error(&plot_path, &title, &series) {
         eprintln!("warning: no plot: {e}");
     }
@@ -565,20 +737,48 @@ fn run(options: &Options) -> Result<(), String> {
         best.seconds,
         path_time
     );
+    println!("  check, indirect: {check_indirect}");
+    println!(
+        "path tracing fit, full image: rel. RMSE full = {c_full:.4}/√t; the cache run with the \
+         lowest full-image error ({}, {:.3}%) takes {:.2} s, path tracing would take {:.1} s",
+        best_full.settings,
+        100.0 * best_full.full,
+        best_full.seconds,
+        path_time_full
+    );
+    println!("  check, full image: {check_full}");
+    println!(
+        "bias (mean indirect / reference - 1) of the cache runs: {}",
+        main_cache
+            .iter()
+            .map(|r| format!("{:+.2}%", 100.0 * r.bias))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     println!("{hessian_line}");
     println!("equal-error speedup vs path tracing: {speedup:.1}x");
+    println!("whole-image equal-error speedup vs path tracing: {speedup_full:.1}x");
+    println!("{} bias: {:.2}%", scene.name, 100.0 * worst_bias);
+    println!(
+        "{} equal-error speedup vs path tracing: {speedup:.1}x",
+        scene.name
+    );
     Ok(())
 }
 
 fn print_run(r: &Run) {
     println!(
-        "  {:5} {:28} {:8.2} s {:7} records  indirect {:7.3}%  full {:7.3}%",
+        "  {:5} {:28} {:8.2} s {:7} records  indirect {:7.3}%  full {:7.3}%  bias {:+.2}%  \
+         worst 1% {:5.1}%  blurred {:6.3}%",
         r.method,
         r.settings,
         r.seconds,
         r.records,
         100.0 * r.indirect,
-        100.0 * r.full
+        100.0 * r.full,
+        100.0 * r.bias,
+        100.0 * r.worst,
+        100.0 * r.blurred
     );
 }
 

@@ -63,6 +63,116 @@ pub fn errors(full: &Image, indirect: &Image, reference: &Reference) -> (f64, f6
     )
 }
 
+/// Bias of a render: mean(x) / mean(ref) − 1 over every channel of every pixel.
+pub fn bias(image: &Image, reference: &Image) -> f64 {
+    image.mean() / reference.mean().max(1e-30) - 1.0
+}
+
+/// The reference's own uncertainty on that ratio: √(Σ Var(ref)) / Σ ref, summed over every
+/// pixel channel (the mean of P channels has variance Σ Var / P²).
+pub fn bias_noise(reference: &Image, variance: &[f64]) -> f64 {
+    let n = variance.len().max(1) as f64;
+    variance.iter().sum::<f64>().sqrt() / n / reference.mean().max(1e-30)
+}
+
+/// Share of the squared error Σ_c (x − ref)² that the worst 1 % of the pixels carry (raw:
+/// the reference's noise is not subtracted, which pulls the share towards 1 %).
+pub fn worst_percent_share(image: &Image, reference: &Image) -> f64 {
+    let mut e: Vec<f64> = image
+        .pixels
+        .iter()
+        .zip(&reference.pixels)
+        .map(|(a, b)| (*a - *b).as_dvec3().length_squared())
+        .collect();
+    let total: f64 = e.iter().sum();
+    if total <= 0.0 {
+        return 0.0;
+    }
+    e.sort_unstable_by(|a, b| b.total_cmp(a));
+    let worst = e.len().div_ceil(100);
+    e[..worst].iter().sum::<f64>() / total
+}
+
+/// Box-filters a per-pixel, per-channel field (RGB interleaved) of radius `r` (a
+/// (2r+1)² window, clipped at the borders), scaling each window's sum by `scale(n)` for n
+/// pixels in it.
+fn box_filter(
+    values: &[f64],
+    width: u32,
+    height: u32,
+    r: i64,
+    scale: impl Fn(f64) -> f64,
+) -> Vec<f64> {
+    let (w, h) = (i64::from(width), i64::from(height));
+    let mut out = vec![0.0; values.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = [0.0; 3];
+            let mut n = 0.0;
+            for yy in (y - r).max(0)..=(y + r).min(h - 1) {
+                for xx in (x - r).max(0)..=(x + r).min(w - 1) {
+                    let i = 3 * (yy * w + xx) as usize;
+                    for (c, s) in sum.iter_mut().enumerate() {
+                        *s += values[i + c];
+                    }
+                    n += 1.0;
+                }
+            }
+            let i = 3 * (y * w + x) as usize;
+            for (c, s) in sum.iter().enumerate() {
+                out[i + c] = s * scale(n);
+            }
+        }
+    }
+    out
+}
+
+/// The low-frequency error: the signed difference x − ref box-blurred over (2r+1)² pixels,
+/// then its relative RMSE with the reference's noise removed. A window's mean difference
+/// carries the reference's noise Σ Var(ref) / n² (independent pixels), whose mean is
+/// subtracted as in [`relative_rmse`]. Blotches and bias survive the blur; per-pixel noise
+/// falls by ≈ 2r+1.
+pub fn blurred_relative_rmse(image: &Image, reference: &Image, variance: &[f64], r: u32) -> f64 {
+    let difference: Vec<f64> = image
+        .pixels
+        .iter()
+        .zip(&reference.pixels)
+        .flat_map(|(a, b)| (*a - *b).as_dvec3().to_array())
+        .collect();
+    let (w, h, r) = (reference.width, reference.height, i64::from(r));
+    let blurred = box_filter(&difference, w, h, r, |n| 1.0 / n);
+    let noise = box_filter(variance, w, h, r, |n| 1.0 / (n * n));
+    let mse = mean(&blurred.iter().map(|d| d * d).collect::<Vec<_>>()) - mean(&noise);
+    mse.max(0.0).sqrt() / reference.mean().max(1e-30)
+}
+
+/// The time at which path tracing reaches `error`, by log-log interpolation between its
+/// measured (time, error) points: log t linear in log e between the two points that bracket
+/// `error`, or along the nearest two beyond them (then `extrapolated` is true).
+pub fn interpolated_time(points: &[(f64, f64)], error: f64) -> Option<(f64, bool)> {
+    let mut p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(t, e)| *t > 0.0 && *e > 0.0)
+        .map(|(t, e)| (e.ln(), t.ln()))
+        .collect();
+    if p.len() < 2 || error <= 0.0 {
+        return None;
+    }
+    // Descending error.
+    p.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let x = error.ln();
+    let extrapolated = x > p[0].0 || x < p[p.len() - 1].0;
+    let k = p
+        .windows(2)
+        .position(|w| x <= w[0].0 && x >= w[1].0)
+        .unwrap_or(if x > p[0].0 { 0 } else { p.len() - 2 });
+    let ((x0, y0), (x1, y1)) = (p[k], p[k + 1]);
+    if (x1 - x0).abs() < 1e-12 {
+        return None;
+    }
+    Some(((y0 + (x - x0) * (y1 - y0) / (x1 - x0)).exp(), extrapolated))
+}
+
 /// Accumulates batch images into a mean and the variance of that mean.
 pub struct BatchStatistics {
     sum: Vec<f64>,
