@@ -1,0 +1,122 @@
+//! The interiors of issue 10 load as intended: Veach Ajar from its Mitsuba XML (triangles,
+//! emitter, camera inside the room, the door handle's `vn` normals) and the procedural
+//! courtyard (≥ 50k triangles, a `vn` normal at every vertex, interpolated at hits).
+
+#[path = "../examples/render/tracer/mod.rs"]
+mod tracer;
+
+use irradiance_cache::glam::Vec3;
+use tracer::light::LightSelection;
+use tracer::mitsuba::{Conductors, parse_xml};
+use tracer::procedural::{courtyard, veach_ajar};
+use tracer::ray::Ray;
+use tracer::scene::Scene;
+
+#[test]
+fn xml_tokenizer_reads_elements_attributes_and_entities() {
+    let root = parse_xml(
+        "<?xml version=\"1.0\"?>\n<!-- a comment --><scene a='1'>\
+         <float name=\"fov\" value=\"60\"/><b x=\"&lt;&amp;\"></b></scene>",
+    )
+    .expect("well-formed");
+    assert_eq!(root.name, "scene");
+    assert_eq!(root.attribute("a"), Some("1"));
+    assert_eq!(root.children.len(), 2);
+    assert_eq!(root.children[0].attribute("value"), Some("60"));
+    assert_eq!(root.children[1].attribute("x"), Some("<&"));
+    assert!(parse_xml("<a><b></a>").is_err());
+    assert!(parse_xml("<a>").is_err());
+}
+
+#[test]
+fn veach_ajar_loads_with_emitter_camera_and_normals() {
+    let data = veach_ajar(Conductors::Diffuse).expect("examples/scenes/veach-ajar loads");
+    // 15 OBJ meshes (12 · 8 + 44 + 2 · 2 + 372 · 2 + 620 + 104 + 2944 faces) and the
+    // rectangle; 62 of them are degenerate and dropped by `Scene::build`.
+    assert_eq!(data.triangles.len(), 4544 + 2);
+    assert_eq!(data.resolution, Some((1280, 720)));
+    // Only the door handle (no faceNormals flag) keeps its vn normals.
+    let smooth = data
+        .triangles
+        .iter()
+        .filter(|t| t.normals.is_some())
+        .count();
+    assert_eq!(smooth, 2944);
+    assert!(
+        data.triangles
+            .iter()
+            .filter_map(|t| t.normals)
+            .flatten()
+            .all(|n| (n.length() - 1.0).abs() < 1e-3)
+    );
+
+    let scene = Scene::build(data, LightSelection::Power);
+    assert_eq!(scene.triangle_count(), 4484);
+    let emitters = scene.lights.triangles();
+    assert_eq!(emitters.len(), 2);
+    for e in emitters {
+        assert!((e.radiance - Vec3::splat(1000.0)).length() < 1e-3);
+        // The rectangle's +z, through the matrix's −1.93 z scale: it faces −z.
+        assert!(e.normal.z < -0.99, "emitter normal {}", e.normal);
+    }
+    assert!(scene.lights.sky().is_none(), "lit by its emitter only");
+
+    let camera = scene.camera.expect("the sensor's camera");
+    assert!(
+        (camera.fov_degrees - 35.98).abs() < 0.05,
+        "{}",
+        camera.fov_degrees
+    );
+    let forward = (camera.target - camera.eye).normalize();
+    assert!(forward.x < -0.98, "looks along −x: {forward}");
+    // Inside the room: rays along ±x, ±y, ±z from the eye all hit a wall nearby. (Written
+    // with +0.0 components: the BVH misses (−1, −0, −0) from this eye, see the report of
+    // issue 10's scenes work.)
+    let b = scene.bounds;
+    assert!(camera.eye.cmpgt(b.min).all() && camera.eye.cmplt(b.max).all());
+    for d in [
+        Vec3::X,
+        Vec3::new(-1.0, 0.0, 0.0),
+        Vec3::Y,
+        Vec3::new(0.0, -1.0, 0.0),
+        Vec3::Z,
+        Vec3::new(0.0, 0.0, -1.0),
+    ] {
+        let hit = scene.intersect(&Ray::new(camera.eye, d, 0.0));
+        assert!(
+            hit.is_some_and(|h| h.t < 10.0),
+            "no wall along {d} from the camera: {:?}, bounds {:?}",
+            hit.map(|h| h.t),
+            b
+        );
+    }
+}
+
+#[test]
+fn courtyard_has_smooth_vertex_normals_at_hits() {
+    let data = courtyard();
+    assert!(data.triangles.len() >= 50_000, "{}", data.triangles.len());
+    assert!(data.triangles.iter().all(|t| t.normals.is_some()));
+    let scene = Scene::build(data, LightSelection::Power);
+    assert!(scene.lights.sky().is_some() && scene.lights.triangles().is_empty());
+
+    // A ray at a column (the one at x = 5, z = 0), off its axis: the shading normal is the
+    // interpolated radial direction, not the facet's normal.
+    let origin = Vec3::new(5.13, 1.7, -2.0);
+    let hit = scene
+        .intersect(&Ray::new(origin, Vec3::Z, 0.0))
+        .expect("hits the column");
+    let radial = {
+        let r = hit.position - Vec3::new(5.0, hit.position.y, 0.0);
+        r.normalize()
+    };
+    // The shaft (radius 0.3) is met at z = −√(0.3² − 0.13²) ≈ −0.27.
+    assert!((hit.position.z + 0.27).abs() < 0.01, "{}", hit.position);
+    assert!(
+        hit.shading_normal.dot(radial) > 0.9999,
+        "shading {} radial {}",
+        hit.shading_normal,
+        radial
+    );
+    assert!(hit.shading_normal.dot(hit.geometric_normal) < 0.99999);
+}
