@@ -70,8 +70,8 @@ fn veach_ajar_loads_with_emitter_camera_and_normals() {
     let forward = (camera.target - camera.eye).normalize();
     assert!(forward.x < -0.98, "looks along −x: {forward}");
     // Inside the room: rays along ±x, ±y, ±z from the eye all hit a wall nearby. (Written
-    // with +0.0 components: the BVH misses (−1, −0, −0) from this eye, see the report of
-    // issue 10's scenes work.)
+    // with +0.0 components: from this eye the tracer's BVH query misses (−1, −0, −0), a
+    // direction with negative zeros, though (−1, 0, 0) hits the wall 6.9 m away.)
     let b = scene.bounds;
     assert!(camera.eye.cmpgt(b.min).all() && camera.eye.cmplt(b.max).all());
     for d in [

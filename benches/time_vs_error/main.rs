@@ -221,7 +221,12 @@ impl Options {
 }
 
 /// Scenes whose quick run takes a longer reference and longer path runs.
-const INTERIORS: [&str; 3] = ["veach-ajar", "veach-ajar-glossy", "courtyard"];
+const INTERIORS: [&str; 4] = [
+    "veach-ajar",
+    "veach-ajar-glossy",
+    "courtyard",
+    "courtyard-smooth",
+];
 
 /// `a:M:N:rls[:a2],…` — a2 the accuracy of a secondary cache for record rays (none if
 /// absent or 0).

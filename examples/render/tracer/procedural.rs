@@ -12,6 +12,7 @@
 //! | `veach-ajar` | Bitterli's Mitsuba scene (`examples/scenes/veach-ajar/`): a room lit through a door left ajar |
 //! | `veach-ajar-glossy` | the same with its metals (floor, hinges, handle) as Phong lobes |
 //! | `courtyard` | an arcaded cloister (> 50k triangles, smooth `vn` normals everywhere) under an open sky |
+//! | `courtyard-smooth` | the same with every vertex normal averaged over the faces around it, hard edges too |
 //!
 //! Units are metres (the Cornell box keeps its millimetres), y is up.
 
@@ -28,7 +29,7 @@ use super::obj::load_obj;
 use super::scene::{Motion, SceneData, Triangle};
 
 /// The names accepted by [`procedural_scene`].
-pub const SCENE_NAMES: [&str; 10] = [
+pub const SCENE_NAMES: [&str; 11] = [
     "cornell",
     "thin",
     "cracks",
@@ -39,6 +40,7 @@ pub const SCENE_NAMES: [&str; 10] = [
     "veach-ajar",
     "veach-ajar-glossy",
     "courtyard",
+    "courtyard-smooth",
 ];
 
 /// The scene called `name`, or `None` for an unknown name.
@@ -58,6 +60,7 @@ pub fn procedural_scene(name: &str) -> Option<Result<SceneData, String>> {
         "veach-ajar" => veach_ajar(Conductors::Diffuse),
         "veach-ajar-glossy" => veach_ajar(Conductors::Glossy),
         "courtyard" => Ok(courtyard()),
+        "courtyard-smooth" => Ok(smoothed(courtyard(), "courtyard-smooth")),
         _ => return None,
     })
 }
@@ -1061,5 +1064,39 @@ pub fn courtyard() -> SceneData {
         up: Vec3::Y,
         fov_degrees: 60.0,
     });
+    data
+}
+
+/// `data` with every vertex normal replaced by the angle-weighted mean of the face normals of
+/// all triangles that share the vertex's position (Thürmer & Wüthrich 1998): what a modelling
+/// tool's "shade smooth" exports, hard edges included, so the shading normal leans up to 45°
+/// off the geometric one along box edges, wall feet and column caps.
+pub fn smoothed(mut data: SceneData, name: &str) -> SceneData {
+    use std::collections::HashMap;
+    // Positions closer than 10 µm are one vertex.
+    let key = |p: Vec3| {
+        let q = (p * 1e5).round();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut sums: HashMap<(i64, i64, i64), Vec3> = HashMap::new();
+    for t in &data.triangles {
+        let v = &t.vertices;
+        let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
+        for i in 0..3 {
+            let (a, b) = (v[(i + 1) % 3] - v[i], v[(i + 2) % 3] - v[i]);
+            let angle = a.angle_between(b);
+            if angle.is_finite() {
+                *sums.entry(key(v[i])).or_default() += n * angle;
+            }
+        }
+    }
+    for t in &mut data.triangles {
+        let normals = t.vertices.map(|v| {
+            sums.get(&key(v))
+                .map_or(Vec3::ZERO, |n| n.normalize_or_zero())
+        });
+        t.normals = normals.iter().all(|n| *n != Vec3::ZERO).then_some(normals);
+    }
+    data.name = name.into();
     data
 }
