@@ -120,3 +120,19 @@ fn courtyard_has_smooth_vertex_normals_at_hits() {
     );
     assert!(hit.shading_normal.dot(hit.geometric_normal) < 0.99999);
 }
+
+#[test]
+fn veach_ajar_glossy_turns_the_metals_into_phong_lobes() {
+    let diffuse = veach_ajar(Conductors::Diffuse).expect("loads");
+    let glossy = veach_ajar(Conductors::Glossy).expect("loads");
+    assert!(diffuse.materials.iter().all(|m| !m.is_glossy()));
+    let floor = glossy
+        .materials
+        .iter()
+        .find(|m| m.name == "Floor")
+        .expect("the floor's bsdf");
+    // Checkerboard mean 0.5 times aluminium's F0 ≈ 0.92; α = 0.1 → n = 2/α² − 2 = 198.
+    assert!(floor.is_glossy() && !floor.has_diffuse());
+    assert!((floor.specular.x - 0.46).abs() < 0.01, "{}", floor.specular);
+    assert!((floor.exponent - 198.0).abs() < 0.5, "{}", floor.exponent);
+}
