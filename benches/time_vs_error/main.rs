@@ -39,7 +39,8 @@
 //! (the setting the ablations and the Hessian comparison start from), `--no-ablations`,
 //! `--no-hessian`. For studies, the environment variable `TIME_VS_ERROR_VARIANT` switches
 //! heuristics in every cache run (`nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,
-//! `mult1`, `hat`, `ward`, `hessian`, comma-separated) and `TIME_VS_ERROR_DUMP` writes the best
+//! `mult1`, `hat`, `ward`, `hessian`, `skycache` — the records carry the sky, so only the
+//! whole-image columns compare —, comma-separated) and `TIME_VS_ERROR_DUMP` writes the best
 //! run's and the reference's indirect images as raw `f32` next to the CSV.
 
 #[path = "../../examples/render/tracer/mod.rs"]
@@ -387,9 +388,13 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
     s.cache.polar_cells = polar;
     s.cache.azimuthal_cells = azimuthal;
     s.cache.record_light_samples = light_samples;
+    // The indirect image is comparable with path tracing's only while the sky stays direct
+    // light (the `skycache` variant puts it in the records, for whole-image studies).
+    s.sky_in_cache = Some(false);
     if let Ok(t) = std::env::var("TIME_VS_ERROR_VARIANT") {
         for t in t.split(',') {
             match t {
+                "skycache" => s.sky_in_cache = Some(true),
                 "nograd" => s.cache.gradients = GradientTerms::NONE,
                 "norot" => s.cache.gradients.rotational = false,
                 "notrans" => s.cache.gradients.translational = false,
