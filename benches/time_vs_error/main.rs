@@ -39,9 +39,10 @@
 //! (the setting the ablations and the Hessian comparison start from), `--no-ablations`,
 //! `--no-hessian`. For studies, the environment variable `TIME_VS_ERROR_VARIANT` switches
 //! heuristics in every cache run (`nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,
-//! `mult1`, `hat`, `ward`, `hessian`, `skycache` — the records carry the sky, so only the
-//! whole-image columns compare —, comma-separated) and `TIME_VS_ERROR_DUMP` writes the best
-//! run's and the reference's indirect images as raw `f32` next to the CSV.
+//! `mult1`, `hat`, `ward`, `hessian`; `cap150`: R' from 1.5 to 150 px, the regime of
+//! Schwarzhaupt et al.; `skycache`: the records carry the sky, so only the whole-image columns
+//! compare; comma-separated) and `TIME_VS_ERROR_DUMP` writes the best run's and the
+//! reference's indirect images as raw `f32` next to the CSV.
 
 #[path = "../../examples/render/tracer/mod.rs"]
 mod tracer;
@@ -395,6 +396,13 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
         for t in t.split(',') {
             match t {
                 "skycache" => s.sky_in_cache = Some(true),
+                // Schwarzhaupt et al.'s regime: footprints from 1.5 up to 150 pixels.
+                "cap150" => {
+                    s.cache.spacing.limits = SpacingLimits::Pixels {
+                        min: 1.5,
+                        max: 150.0,
+                    }
+                }
                 "nograd" => s.cache.gradients = GradientTerms::NONE,
                 "norot" => s.cache.gradients.rotational = false,
                 "notrans" => s.cache.gradients.translational = false,
