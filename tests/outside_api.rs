@@ -1,6 +1,9 @@
 //! Regression tests for the defects an outside suite found through the public API (issue 12),
 //! and property tests over the classes of input they belong to. Public API only.
 
+mod common;
+
+use common::check_invariants;
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::index::BruteForce;
 use irradiance_cache::persist::{self, CacheFile, Fingerprint, PersistError};
@@ -743,21 +746,6 @@ proptest! {
                 .insert(&QueryPoint::new(p, Vec3::Z), &HemisphereEstimate::uniform(Vec3::ONE, r))
                 .unwrap();
         }
-        let records = cache.records();
-        for rj in &records {
-            prop_assert!(rj.radius >= rj.radius_min && rj.radius <= rj.radius_max);
-            prop_assert_eq!(rj.radius, rj.radius_unclamped.clamp(rj.radius_min, rj.radius_max));
-            for rk in &records {
-                let d = rj.position.distance(rk.position);
-                if d < accuracy * (rj.radius + rk.radius) {
-                    prop_assert!(
-                        rj.radius_unclamped <= rk.radius_unclamped + d,
-                        "R_j = {} > R_k + d = {} + {d}",
-                        rj.radius_unclamped,
-                        rk.radius_unclamped
-                    );
-                }
-            }
-        }
+        check_invariants(&cache.records(), accuracy)?;
     }
 }

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{clustered_point, estimate, surface_point};
+use common::{check_invariants, clustered_point, estimate, surface_point};
 use irradiance_cache::geometry::tangent_frame;
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::sampler::TangentHessian;
@@ -64,57 +64,6 @@ fn fill_with(
     }
     assert_eq!(cache.len(), inserts.len());
     cache.records()
-}
-
-/// Every property the class implies for a set of records.
-fn check_invariants(records: &[Record], accuracy: f32) -> Result<(), TestCaseError> {
-    for (j, rj) in records.iter().enumerate() {
-        // Rmin ≤ R' ≤ Rmax, and R' is exactly the clamp of the current R.
-        prop_assert!(rj.radius_min > 0.0 && rj.radius_min <= rj.radius_max);
-        prop_assert!(rj.radius_max.is_finite());
-        prop_assert!(rj.radius >= rj.radius_min && rj.radius <= rj.radius_max);
-        prop_assert_eq!(
-            rj.radius,
-            rj.radius_unclamped.clamp(rj.radius_min, rj.radius_max)
-        );
-        // The gradient limit: over R' (over the ellipse for a Hessian record) the translational
-        // term changes a channel by at most its own value (channels below 1/1000 of the
-        // brightest measured against that floor).
-        let floor = 1e-3 * rj.irradiance.max_element();
-        for c in 0..3 {
-            let g = rj.translational_gradient[c];
-            let reach = match rj.anisotropy {
-                None => g.length(),
-                Some(a) => {
-                    let u = g.dot(a.minor_axis);
-                    ((g.length_squared() - u * u).max(0.0) + (a.ratio * u).powi(2)).sqrt()
-                }
-            };
-            let change = reach * rj.radius;
-            let allowed = rj.irradiance[c].max(floor);
-            prop_assert!(
-                change <= allowed * (1.0 + 1e-4) + 1e-30,
-                "record {j} channel {c}: ‖∇t‖·R' = {change} > {allowed}"
-            );
-        }
-        if let Some(a) = rj.anisotropy {
-            prop_assert!(a.ratio >= 0.5 && a.ratio <= 1.0);
-            prop_assert!(a.minor_axis.dot(rj.normal).abs() < 1e-3);
-        }
-        // Neighbor clamping: Rj ≤ Rk + ‖pj − pk‖ for every overlapping pair.
-        for rk in records {
-            let d = rj.position.distance(rk.position);
-            if d < accuracy * (rj.radius + rk.radius) {
-                prop_assert!(
-                    rj.radius_unclamped <= rk.radius_unclamped + d,
-                    "R_j = {} > R_k + d = {} + {d}",
-                    rj.radius_unclamped,
-                    rk.radius_unclamped
-                );
-            }
-        }
-    }
-    Ok(())
 }
 
 fn inserts() -> impl Strategy<Value = Vec<(QueryPoint, HemisphereEstimate)>> {

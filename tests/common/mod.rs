@@ -2,8 +2,9 @@
 #![allow(dead_code)]
 
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::{HemisphereEstimate, QueryPoint};
+use irradiance_cache::{HemisphereEstimate, QueryPoint, Record};
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
 
 /// A shading point on one of a few planes of a 10-unit box (so records cluster on
 /// surfaces, as in a scene), with a slightly perturbed normal and a pixel size.
@@ -83,4 +84,55 @@ pub fn near(p: &QueryPoint, offset: Vec3, tilt: Vec3, reach: f32) -> QueryPoint 
 
 pub fn unit_offsets() -> impl Strategy<Value = (Vec3, Vec3)> {
     (vec3(-1.0..1.0), vec3(-1.0..1.0))
+}
+
+/// Every property the class implies for a set of records.
+pub fn check_invariants(records: &[Record], accuracy: f32) -> Result<(), TestCaseError> {
+    for (j, rj) in records.iter().enumerate() {
+        // Rmin ≤ R' ≤ Rmax, and R' is exactly the clamp of the current R.
+        prop_assert!(rj.radius_min > 0.0 && rj.radius_min <= rj.radius_max);
+        prop_assert!(rj.radius_max.is_finite());
+        prop_assert!(rj.radius >= rj.radius_min && rj.radius <= rj.radius_max);
+        prop_assert_eq!(
+            rj.radius,
+            rj.radius_unclamped.clamp(rj.radius_min, rj.radius_max)
+        );
+        // The gradient limit: over R' (over the ellipse for a Hessian record) the translational
+        // term changes a channel by at most its own value (channels below 1/1000 of the
+        // brightest measured against that floor).
+        let floor = 1e-3 * rj.irradiance.max_element();
+        for c in 0..3 {
+            let g = rj.translational_gradient[c];
+            let reach = match rj.anisotropy {
+                None => g.length(),
+                Some(a) => {
+                    let u = g.dot(a.minor_axis);
+                    ((g.length_squared() - u * u).max(0.0) + (a.ratio * u).powi(2)).sqrt()
+                }
+            };
+            let change = reach * rj.radius;
+            let allowed = rj.irradiance[c].max(floor);
+            prop_assert!(
+                change <= allowed * (1.0 + 1e-4) + 1e-30,
+                "record {j} channel {c}: ‖∇t‖·R' = {change} > {allowed}"
+            );
+        }
+        if let Some(a) = rj.anisotropy {
+            prop_assert!(a.ratio >= 0.5 && a.ratio <= 1.0);
+            prop_assert!(a.minor_axis.dot(rj.normal).abs() < 1e-3);
+        }
+        // Neighbor clamping: Rj ≤ Rk + ‖pj − pk‖ for every overlapping pair.
+        for rk in records {
+            let d = rj.position.distance(rk.position);
+            if d < accuracy * (rj.radius + rk.radius) {
+                prop_assert!(
+                    rj.radius_unclamped <= rk.radius_unclamped + d,
+                    "R_j = {} > R_k + d = {} + {d}",
+                    rj.radius_unclamped,
+                    rk.radius_unclamped
+                );
+            }
+        }
+    }
+    Ok(())
 }
