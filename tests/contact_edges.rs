@@ -8,8 +8,9 @@
 //! covers exactly the half-hemisphere dₓ < 0 of every floor point, so the exact irradiance
 //! is the same everywhere on the floor: E = π(½·0.5 + ½·1) = 0.75π.
 //!
-//! A point exactly on the edge, or a rounding error behind the wall, or beside a crack,
-//! leaks: without contact handling its record sees the exterior through half its hemisphere
+//! The floor's underside is lit by the exterior too (radiance 5), as a tracer shades a
+//! two-sided surface seen from below. A point exactly on the edge, or a rounding error behind
+//! the wall, or beside a crack, leaks: without contact handling its record sees the exterior through half its hemisphere
 //! (E ≈ 3π, four times its neighbours). The ray caster below follows the contract of
 //! `RayCaster`: it starts rays off the geometric plane, reports every hit at t ≥ 0 and says
 //! whether it hit a back face.
@@ -38,6 +39,14 @@ fn edge_caster(gap: f32) -> impl Fn(&SampleRay) -> SampleResult + Clone {
             let t = -o.y / d.y;
             if o.x + t * d.x >= 0.0 {
                 consider(t, SampleResult::hit(t, Vec3::splat(0.5)));
+            }
+        }
+        // The floor seen from below, lit by the exterior (a two-sided surface, as tracers
+        // shade it).
+        if d.y > 0.0 && o.y < 0.0 {
+            let t = -o.y / d.y;
+            if o.x + t * d.x >= 0.0 {
+                consider(t, SampleResult::hit_back_face(t, Vec3::splat(5.0)));
             }
         }
         // The wall, approached from the room (front) or from behind it (back).
@@ -191,5 +200,34 @@ fn a_caster_that_leaks_half_its_rays_gives_smooth_records() {
         .collect();
     for v in &values {
         assert!((v / (3.0 * PI) - 1.0).abs() < 0.01, "{values:?}");
+    }
+}
+
+/// Normals averaged across the edge (the shading normal leans 45° towards the room's
+/// diagonal, the geometric one is the floor's): the point is moved along the floor, not
+/// along the tilted tangent plane, which would sink it under the floor and let it see
+/// the exterior. Edge records then match their neighbours two pixels away.
+#[test]
+fn points_on_an_edge_with_averaged_normals_give_records_like_their_neighbours() {
+    let shading = Vec3::new(1.0, 1.0, 0.0).normalize();
+    let at = |x: f32| {
+        let mut sampler = StratifiedSampler::new(edge_caster(0.0), params(0.05))
+            .expect("valid sampler parameters");
+        let query = QueryPoint::new(Vec3::new(x, 0.0, 0.0), shading)
+            .with_geometric_normal(Vec3::Y)
+            .with_pixel_size(PIXEL);
+        sampler.sample(&query).irradiance.x
+    };
+    let neighbour = at(2.0 * PIXEL);
+    for x in [-1e-7, 0.0, 1e-7] {
+        let e = at(x);
+        println!(
+            "averaged normals, x = {x:e}: E / neighbour {:.4}",
+            e / neighbour
+        );
+        assert!(
+            (e / neighbour - 1.0).abs() < 0.02,
+            "x = {x}: {e} vs {neighbour}"
+        );
     }
 }

@@ -272,6 +272,8 @@ pub struct HemisphereGrid {
     columns: Vec<Column>,
     origin: Vec3,
     normal: Vec3,
+    /// The geometric normal of the last jitter (the shading normal where none was given).
+    geometric_normal: Vec3,
     tangent: Vec3,
     bitangent: Vec3,
     cells: Vec<HemisphereCell>,
@@ -332,6 +334,7 @@ impl HemisphereGrid {
             columns,
             origin: Vec3::ZERO,
             normal: Vec3::Z,
+            geometric_normal: Vec3::Z,
             tangent: Vec3::X,
             bitangent: Vec3::Y,
             cells: vec![empty; (m * n) as usize],
@@ -388,6 +391,7 @@ impl HemisphereGrid {
         let (tangent, bitangent) = tangent_frame(point.normal);
         self.origin = point.position;
         self.normal = point.normal;
+        self.geometric_normal = geometric_normal;
         self.tangent = tangent;
         self.bitangent = bitangent;
         let (m, n) = (self.polar as f32, self.azimuthal as f32);
@@ -416,7 +420,9 @@ impl HemisphereGrid {
     /// The unit tangent direction that moves the point off the surface its rays touch: away
     /// from the closest hit if it is a front face closer than `contact`, towards it if it is a
     /// back face (the point is behind that surface). `None` without such a hit, or if it lies
-    /// straight along the normal.
+    /// straight along the normal. The tangent plane is the geometric one: with a shading
+    /// normal leaning towards the wall (normals averaged across a concave edge) a move in the
+    /// shading plane would sink the point into the floor.
     ///
     /// The closest hit, not an average: beside a wall, the rays that touch it run almost
     /// parallel to it, their azimuths spread over a half-circle and a mean mostly cancels;
@@ -431,8 +437,8 @@ impl HemisphereGrid {
         if closest.distance >= contact {
             return None;
         }
-        let d = closest.direction;
-        let tangential = (d - self.normal * d.dot(self.normal)).try_normalize()?;
+        let (d, n) = (closest.direction, self.geometric_normal);
+        let tangential = (d - n * d.dot(n)).try_normalize()?;
         Some(if closest.back_face {
             tangential
         } else {
