@@ -33,9 +33,10 @@
 //! Errors are relative RMSE (RMSE / mean of the reference) with the reference's own noise
 //! subtracted ([`metrics`]).
 //!
-//! More options: `--width W --height H`, `--reference-spp N`, `--runs a:M:N:rls[:a2],…` (the
-//! cache runs: accuracy, hemisphere cells, light samples per record ray, accuracy of a
-//! secondary cache for record rays), `--multiplier m` (second pass), `--study a:M:N:rls[:a2]`
+//! More options: `--width W --height H`, `--reference-spp N`, `--runs a:M:N:rls[:a2[:ls]],…`
+//! (the cache runs: accuracy, hemisphere cells, light samples per record ray, accuracy of a
+//! secondary cache for record rays, light samples per pixel at the primary hit), `--multiplier
+//! m` (second pass), `--study a:M:N:rls[:a2]`
 //! (the setting the ablations and the Hessian comparison start from), `--no-ablations`,
 //! `--no-hessian`. For studies, the environment variable `TIME_VS_ERROR_VARIANT` switches
 //! heuristics in every cache run (`nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,
@@ -80,6 +81,9 @@ struct CacheRun {
     light_samples: u32,
     /// Accuracy of a secondary cache for record rays; 0: none (rays continue as paths).
     secondary: f32,
+    /// Light samples per pixel at the primary hit; 0: the tracer's default (64). Once the
+    /// cache's error is low, the direct light's noise rules the whole image.
+    pixel_light_samples: u32,
 }
 
 const fn cache_run(
@@ -95,6 +99,17 @@ const fn cache_run(
         azimuthal,
         light_samples,
         secondary,
+        pixel_light_samples: 0,
+    }
+}
+
+impl CacheRun {
+    /// The same run with `n` light samples per pixel at the primary hit.
+    const fn with_pixel_light_samples(self, n: u32) -> Self {
+        Self {
+            pixel_light_samples: n,
+            ..self
+        }
     }
 }
 
@@ -179,7 +194,7 @@ impl Options {
                 vec![
                     cache_run(0.2, 16, 50, 1, 0.0),
                     cache_run(0.2, 16, 50, 1, 0.3),
-                    cache_run(0.15, 24, 75, 2, 0.2),
+                    cache_run(0.15, 24, 75, 2, 0.2).with_pixel_light_samples(256),
                 ]
             } else {
                 vec![
@@ -187,8 +202,8 @@ impl Options {
                     cache_run(0.2, 32, 100, 4, 0.0),
                     cache_run(0.2, 16, 50, 1, 0.3),
                     cache_run(0.15, 24, 75, 2, 0.2),
-                    cache_run(0.1, 32, 100, 4, 0.15),
-                    cache_run(0.07, 48, 150, 4, 0.1),
+                    cache_run(0.1, 32, 100, 4, 0.15).with_pixel_light_samples(256),
+                    cache_run(0.07, 48, 150, 4, 0.1).with_pixel_light_samples(256),
                 ]
             }
         });
@@ -230,23 +245,28 @@ const INTERIORS: [&str; 4] = [
     "courtyard-smooth",
 ];
 
-/// `a:M:N:rls[:a2],…` — a2 the accuracy of a secondary cache for record rays (none if
-/// absent or 0).
+/// `a:M:N:rls[:a2[:ls]],…` — a2 the accuracy of a secondary cache for record rays (none if
+/// absent or 0), ls the light samples per pixel at the primary hit (the default if absent
+/// or 0).
 fn parse_runs(s: &str) -> Result<Vec<CacheRun>, String> {
     s.split(',')
         .map(|run| {
             let v: Vec<&str> = run.split(':').collect();
-            if !(4..=5).contains(&v.len()) {
-                return Err(format!("a run is a:M:N:light-samples[:a2], got '{run}'"));
+            if !(4..=6).contains(&v.len()) {
+                return Err(format!(
+                    "a run is a:M:N:light-samples[:a2[:pixel-light-samples]], got '{run}'"
+                ));
             }
-            let secondary = if v.len() == 5 { parse(v[4])? } else { 0.0 };
+            let secondary = if v.len() >= 5 { parse(v[4])? } else { 0.0 };
+            let pixel_light_samples = if v.len() == 6 { parse(v[5])? } else { 0 };
             Ok(cache_run(
                 parse(v[0])?,
                 parse(v[1])?,
                 parse(v[2])?,
                 parse(v[3])?,
                 secondary,
-            ))
+            )
+            .with_pixel_light_samples(pixel_light_samples))
         })
         .collect()
 }
@@ -373,6 +393,9 @@ fn study_baseline(quick: bool) -> RenderSettings {
 /// Render settings for one cache run.
 fn settings_for(r: &CacheRun) -> RenderSettings {
     let mut settings = cache_settings(r.accuracy, r.polar, r.azimuthal, r.light_samples);
+    if r.pixel_light_samples > 0 {
+        settings.light_samples = r.pixel_light_samples;
+    }
     if r.secondary > 0.0 {
         settings.cache.secondary = Some(tracer::render::SecondarySettings {
             accuracy: r.secondary,
@@ -425,8 +448,14 @@ fn describe(s: &RenderSettings) -> String {
     let secondary = c
         .secondary
         .map_or(String::new(), |s| format!(" a2={}", s.accuracy));
+    let pixel_light_samples = if s.light_samples == RenderSettings::new(s.integrator).light_samples
+    {
+        String::new()
+    } else {
+        format!(" ls={}", s.light_samples)
+    };
     format!(
-        "a={} {}x{} rls={}{secondary}",
+        "a={} {}x{} rls={}{secondary}{pixel_light_samples}",
         c.accuracy, c.polar_cells, c.azimuthal_cells, c.record_light_samples
     )
 }
