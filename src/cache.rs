@@ -4,7 +4,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use glam::Vec3;
 
-use crate::config::{CacheBuilder, CacheConfig};
+use crate::config::CacheConfig;
 use crate::error::{CacheError, ConfigError, QueryError};
 use crate::geometry::Aabb;
 use crate::index::{Octree, RecordIndex};
@@ -21,6 +21,7 @@ use crate::weight::{WeightFunction, WeightVisitor, Weighting};
 /// What a lookup may do, switchable between passes through `&self`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(u8)]
+#[non_exhaustive]
 pub enum CacheMode {
     /// First pass (or one-pass rendering): lookups at accuracy a; misses are sampled and
     /// inserted.
@@ -146,10 +147,21 @@ pub struct IrradianceCache<W = Weighting, I = Octree> {
     stats: StatsCounters,
 }
 
-impl IrradianceCache<Weighting, Octree> {
-    /// A builder with the default configuration for a scene inside `bounds`.
-    pub fn builder(bounds: Aabb) -> CacheBuilder<Weighting> {
-        CacheBuilder::new(bounds)
+impl<W: std::fmt::Debug, I: RecordIndex> std::fmt::Debug for IrradianceCache<W, I> {
+    /// The configuration, bounds, mode and statistics; not the records (see
+    /// [`IrradianceCache::with_store`]).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let records = self.inner.read().store.len();
+        f.debug_struct("IrradianceCache")
+            .field("config", &self.config)
+            .field("bounds", &self.bounds)
+            .field(
+                "mode",
+                &CacheMode::from_u8(self.mode.load(Ordering::Relaxed)),
+            )
+            .field("records", &records)
+            .field("stats", &self.stats.snapshot(records as u64))
+            .finish_non_exhaustive()
     }
 }
 
@@ -160,6 +172,15 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     /// # Errors
     /// [`ConfigError`] for invalid bounds or parameters.
     pub fn new(bounds: Aabb, config: CacheConfig<W>) -> Result<Self, ConfigError> {
+        Self::with_index(bounds, config, I::with_bounds(bounds))
+    }
+
+    /// [`new`](Self::new) over a given empty index (the builder's octree parameters).
+    pub(crate) fn with_index(
+        bounds: Aabb,
+        config: CacheConfig<W>,
+        index: I,
+    ) -> Result<Self, ConfigError> {
         config.validate()?;
         let scene_size = bounds.longest_edge();
         if !(bounds.is_valid() && scene_size > 0.0 && scene_size.is_finite()) {
@@ -170,7 +191,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
             bounds,
             scene_size,
             inner: ShardedRwLock::new(Inner {
-                store: RecordStore::new(bounds),
+                store: RecordStore::with_index(index),
                 scratch: ClampScratch::default(),
             }),
             mode: AtomicU8::new(CacheMode::Fill as u8),

@@ -4,6 +4,7 @@ use std::fmt;
 
 /// A query the cache cannot use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum QueryError {
     /// A position coordinate is NaN or infinite.
     NonFinitePosition,
@@ -28,6 +29,7 @@ impl std::error::Error for QueryError {}
 
 /// A hemisphere estimate that cannot become a record.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum EstimateError {
     /// An irradiance channel is NaN or infinite.
     NonFiniteIrradiance,
@@ -48,6 +50,7 @@ impl std::error::Error for EstimateError {}
 
 /// Why a lookup or an insertion failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum CacheError {
     /// The query was rejected.
     Query(QueryError),
@@ -95,6 +98,7 @@ impl From<EstimateError> for CacheError {
 
 /// A configuration the cache refuses.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ConfigError {
     /// The scene bounds are not finite, inverted, or of zero size.
     InvalidBounds,

@@ -1,9 +1,8 @@
 //! Small geometric helpers: an axis-aligned box, the support test and a tangent frame.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::error::ConfigError;
-use crate::index::squared_norm;
 
 /// Whether `p` lies strictly inside the sphere (`center`, `radius`): ‖p − c‖² < r², with the
 /// differences, squares and the sum (x, y, z in this order) in `f64`.
@@ -34,6 +33,7 @@ impl Aabb {
     /// not [valid](Self::is_valid) and the cache refuses it ([`ConfigError::InvalidBounds`]);
     /// `f32::min`/`max` would silently drop it and make another box. Use
     /// [`try_new`](Self::try_new) for the error right away.
+    #[must_use]
     pub fn new(a: Vec3, b: Vec3) -> Self {
         let nan = a.is_nan_mask() | b.is_nan_mask();
         Self {
@@ -63,6 +63,7 @@ impl Aabb {
     }
 
     /// A cube centred at `center` with half edge length `half_extent`.
+    #[must_use]
     pub fn cube(center: Vec3, half_extent: f32) -> Self {
         Self {
             min: center - Vec3::splat(half_extent),
@@ -72,6 +73,7 @@ impl Aabb {
 
     /// This box grown to hold `p` (a NaN coordinate of `p` makes that axis NaN, as in
     /// [`new`](Self::new)).
+    #[must_use]
     pub fn including(self, p: Vec3) -> Self {
         let nan = p.is_nan_mask() | self.min.is_nan_mask();
         Self {
@@ -138,6 +140,12 @@ pub fn tangent_frame(n: Vec3) -> (Vec3, Vec3) {
     let t = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
     let bitangent = Vec3::new(b, sign + n.y * n.y * a, -n.y);
     (t, bitangent)
+}
+
+/// x² + y² + z² in this order: the sum both support tests use.
+#[inline]
+pub(crate) fn squared_norm(d: DVec3) -> f64 {
+    d.x * d.x + d.y * d.y + d.z * d.z
 }
 
 #[cfg(test)]

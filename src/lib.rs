@@ -55,9 +55,11 @@
 // `!(x < y)` is how this crate rejects NaN together with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod builder;
 pub mod cache;
 pub mod config;
 pub mod error;
+mod estimate;
 pub mod geometry;
 pub mod index;
 pub mod neighbor;
@@ -65,6 +67,7 @@ pub mod passes;
 pub mod persist;
 pub mod query;
 pub mod record;
+mod rng;
 pub mod sampler;
 pub mod spacing;
 pub mod stats;
@@ -74,8 +77,9 @@ pub mod weight;
 
 pub use glam;
 
+pub use builder::CacheBuilder;
 pub use cache::{CacheMode, IrradianceCache, Outcome};
-pub use config::{CacheBuilder, CacheConfig};
+pub use config::CacheConfig;
 pub use error::{CacheError, ConfigError, EstimateError, QueryError};
 pub use geometry::Aabb;
 pub use passes::{PixelOrder, pixel_order};

@@ -9,10 +9,11 @@
 //! coarse-to-fine orders spread them first and fill the holes later (the class reports
 //! 7395 / 6167 / 6043 records for scanline / hierarchical / best-candidate at equal a).
 
-use crate::sampler::rng::Pcg32;
+use crate::rng::Pcg32;
 
 /// The order the first pass visits pixels in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum PixelOrder {
     /// Row by row, left to right.
     Scanline,

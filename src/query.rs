@@ -79,6 +79,7 @@ impl QueryPoint {
     /// largest component, so huge (1e30), tiny (1e-30) and subnormal normals keep their
     /// direction. A zero, NaN or infinite normal becomes zero and is rejected by the cache
     /// ([`QueryError::DegenerateNormal`]).
+    #[must_use]
     pub fn new(position: Vec3, normal: Vec3) -> Self {
         Self {
             position,
@@ -105,24 +106,28 @@ impl QueryPoint {
     }
 
     /// The same query with a projected pixel size.
+    #[must_use]
     pub fn with_pixel_size(mut self, size: f32) -> Self {
         self.projected_pixel_size = Some(size);
         self
     }
 
     /// The same query with an image pixel.
+    #[must_use]
     pub fn with_pixel(mut self, pixel: [u32; 2]) -> Self {
         self.pixel = Some(pixel);
         self
     }
 
     /// The same query with a shader id.
+    #[must_use]
     pub fn with_shader_id(mut self, id: u32) -> Self {
         self.shader_id = Some(id);
         self
     }
 
     /// The same query with a time.
+    #[must_use]
     pub fn with_time(mut self, time: f32) -> Self {
         self.time = Some(time);
         self
@@ -255,6 +260,7 @@ impl QueryReuse {
     pub const MIN_NORMAL_COSINE: f32 = 0.95;
 
     /// An empty reuse slot.
+    #[must_use]
     pub fn new() -> Self {
         Self::default()
     }

@@ -24,12 +24,13 @@
 use glam::Vec3;
 
 use crate::error::{ConfigError, EstimateError};
+use crate::estimate::{HemisphereEstimate, TangentHessian};
 use crate::query::QueryPoint;
 use crate::record::{Anisotropy, Gradient, Record};
-use crate::sampler::{HemisphereEstimate, TangentHessian};
 
 /// Which ray length sets the radius R.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum DistanceMeasure {
     /// Harmonic mean of the ray lengths (Ward 1988): smooth, the classical choice.
     #[default]
@@ -41,6 +42,7 @@ pub enum DistanceMeasure {
 
 /// Which model sets a new record's radius (steps 1–2 of the pipeline).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ErrorControl {
     /// Ward's split-sphere model with the class's heuristics: R from the ray lengths
     /// ([`DistanceMeasure`]), limited by the gradient.

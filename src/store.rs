@@ -47,11 +47,18 @@ impl<I: RecordIndex> Default for RecordStore<I> {
 
 impl<I: RecordIndex> RecordStore<I> {
     /// An empty store whose index covers `bounds` initially.
+    #[must_use]
     pub fn new(bounds: Aabb) -> Self {
+        Self::with_index(I::with_bounds(bounds))
+    }
+
+    /// An empty store over `index` (which must hold no record).
+    pub(crate) fn with_index(index: I) -> Self {
+        debug_assert!(index.is_empty());
         Self {
             records: Vec::new(),
             keys: Vec::new(),
-            index: I::with_bounds(bounds),
+            index,
             stamps: Vec::new(),
             generation: 0,
         }

@@ -20,7 +20,7 @@ pub use single_reference::SingleReferenceOctree;
 
 use glam::{DVec3, Vec3};
 
-use crate::geometry::Aabb;
+use crate::geometry::{Aabb, squared_norm};
 use crate::record::RecordId;
 
 /// A spatial index over support spheres (a centre and a radius per record).
@@ -196,12 +196,6 @@ fn grow_towards(root: &Cube, center: Vec3, radius: f32) -> Option<(Cube, usize)>
     }
     let grown = Cube { min, max };
     (grown.is_finite() && child_bounds(&grown, old_octant) == *root).then_some((grown, old_octant))
-}
-
-/// x² + y² + z² in this order: the sum both support tests use.
-#[inline]
-pub(crate) fn squared_norm(d: DVec3) -> f64 {
-    d.x * d.x + d.y * d.y + d.z * d.z
 }
 
 #[cfg(test)]

@@ -311,6 +311,7 @@ impl UserFingerprint {
     const PRIME: u64 = 0x0000_0100_0000_01B3;
 
     /// The hash of nothing yet.
+    #[must_use]
     pub fn new() -> Self {
         Self(Self::OFFSET_BASIS)
     }
@@ -324,26 +325,31 @@ impl UserFingerprint {
 
     /// Feeds a byte string, prefixed with its length so that consecutive strings cannot run
     /// into each other.
+    #[must_use]
     pub fn bytes(self, bytes: &[u8]) -> Self {
         self.u64(bytes.len() as u64).raw(bytes)
     }
 
     /// Feeds a `u32` (little-endian).
+    #[must_use]
     pub fn u32(self, value: u32) -> Self {
         self.raw(&value.to_le_bytes())
     }
 
     /// Feeds a `u64` (little-endian).
+    #[must_use]
     pub fn u64(self, value: u64) -> Self {
         self.raw(&value.to_le_bytes())
     }
 
     /// Feeds an `f32`'s bits.
+    #[must_use]
     pub fn f32(self, value: f32) -> Self {
         self.u32(value.to_bits())
     }
 
     /// Feeds a flag as one byte.
+    #[must_use]
     pub fn bool(self, value: bool) -> Self {
         self.raw(&[u8::from(value)])
     }

@@ -27,7 +27,8 @@
 
 use glam::{DMat3, DVec3, Vec3};
 
-use super::stratified::HemisphereGrid;
+use super::grid::HemisphereGrid;
+pub use crate::estimate::TangentHessian;
 
 /// The integrals of one edge, in `f64`.
 #[derive(Clone, Copy, Debug)]
@@ -90,6 +91,7 @@ pub struct EdgeDerivatives {
 
 impl EdgeDerivatives {
     /// The derivatives of the edge from `r0` to `r1`, zero for a degenerate edge.
+    #[must_use]
     pub fn new(r0: DVec3, r1: DVec3, n: DVec3) -> Self {
         let e = r1 - r0;
         let Some(k) = EdgeIntegrals::new(r0, e) else {
@@ -144,20 +146,6 @@ impl MeshDerivatives {
         self.gradient += w * edge.gradient;
         self.hessian += edge.hessian * w;
     }
-}
-
-/// The second-order description of the irradiance at a record, in its tangent frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TangentHessian {
-    /// Unit tangent along the first eigenvector.
-    pub major_axis: Vec3,
-    /// Unit tangent along the second eigenvector (normal × `major_axis`).
-    pub minor_axis: Vec3,
-    /// Eigenvalue along `major_axis`, the smaller in magnitude (the irradiance changes
-    /// slowest along it, so the validity region is longest there).
-    pub major_eigenvalue: f32,
-    /// Eigenvalue along `minor_axis`, the larger in magnitude.
-    pub minor_eigenvalue: f32,
 }
 
 /// What the occlusion-aware computation reports for one hemisphere.

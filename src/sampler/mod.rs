@@ -5,67 +5,22 @@
 //! plug in its own estimator. [`StratifiedSampler`] is the built-in one: Ward–Heckbert
 //! stratified sampling with gradients, driven by the renderer's [`RayCaster`].
 
+mod grid;
 pub mod hessian;
-pub mod rng;
 pub mod stratified;
 
-pub use hessian::TangentHessian;
-pub use rng::Pcg32;
-pub use stratified::{
-    HemisphereCell, HemisphereGrid, RayCaster, SampleRay, SampleResult, StratifiedParams,
-    StratifiedSampler,
-};
+pub use crate::estimate::{HemisphereEstimate, TangentHessian};
+pub use crate::rng::Pcg32;
 
-use glam::Vec3;
+pub use grid::{HemisphereCell, HemisphereGrid};
+pub use stratified::{RayCaster, SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
+
+/// The seedable generator of the hemisphere jitter (also the first pass's pixel shuffles).
+pub mod rng {
+    pub use crate::rng::{Pcg32, mix64, point_seed};
+}
 
 use crate::query::QueryPoint;
-use crate::record::Gradient;
-
-/// A hemisphere estimate at one point: everything a new record is made from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HemisphereEstimate {
-    /// Irradiance E (RGB).
-    pub irradiance: Vec3,
-    /// Rotational gradient ∇r E, one vector per channel.
-    pub rotational_gradient: Gradient,
-    /// Translational gradient ∇t E, one vector per channel.
-    pub translational_gradient: Gradient,
-    /// Harmonic mean of the ray lengths, N / Σ 1/dᵢ; escaped rays count as 1/∞ = 0, so it is
-    /// `f32::INFINITY` when every ray escaped.
-    pub harmonic_mean_distance: f32,
-    /// Shortest ray length (rays near the tangent plane excluded), `f32::INFINITY` when every
-    /// ray escaped.
-    pub minimum_distance: f32,
-    /// Number of rays cast (of the final hemisphere, without those below the geometric
-    /// surface).
-    pub ray_count: u32,
-    /// Rays whose radiance or distance had to be sanitised (NaN, infinite or negative).
-    pub invalid_samples: u32,
-    /// The point touched another surface and the hemisphere was sampled again from beside
-    /// it ([`StratifiedParams::contact_pixels`](stratified::StratifiedParams::contact_pixels)).
-    pub contact_resampled: bool,
-    /// The tangent-plane Hessian of the relative irradiance, for Hessian-based error control
-    /// ([`hessian`]); `None` when the sampler does not compute it. When present,
-    /// `translational_gradient` is the occlusion-aware gradient computed with it.
-    pub hessian: Option<TangentHessian>,
-}
-
-impl HemisphereEstimate {
-    /// An estimate of constant irradiance with no gradients, all rays at `distance`.
-    pub fn uniform(irradiance: Vec3, distance: f32) -> Self {
-        Self {
-            irradiance,
-            rotational_gradient: [Vec3::ZERO; 3],
-            translational_gradient: [Vec3::ZERO; 3],
-            harmonic_mean_distance: distance,
-            minimum_distance: distance,
-            ray_count: 0,
-            invalid_samples: 0,
-            contact_resampled: false,
-            hessian: None,
-        }
-    }
-}
 
 /// Produces the estimate for a new record at a shading point.
 ///
@@ -94,6 +49,7 @@ pub struct FixedSampler {
 
 impl FixedSampler {
     /// A sampler that always answers `estimate`.
+    #[must_use]
     pub fn new(estimate: HemisphereEstimate) -> Self {
         Self { estimate, calls: 0 }
     }

@@ -52,6 +52,7 @@ pub struct Octree {
 
 impl Octree {
     /// An empty octree whose root cube covers `bounds`, with explicit parameters.
+    #[must_use]
     pub fn with_params(bounds: Aabb, params: OctreeParams) -> Self {
         Self {
             params,

@@ -15,6 +15,7 @@ impl Pcg32 {
     const MULTIPLIER: u64 = 6_364_136_223_846_793_005;
 
     /// A generator for `seed` on stream `stream` (streams are independent sequences).
+    #[must_use]
     pub fn new(seed: u64, stream: u64) -> Self {
         let mut rng = Self {
             state: 0,
