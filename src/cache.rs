@@ -551,7 +551,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         if support.is_finite() && support > 0.0 {
             support
         } else {
-            (accuracy * record.radius).max(f32::MIN_POSITIVE)
+            record.footprint(accuracy).max(f32::MIN_POSITIVE)
         }
     }
 }

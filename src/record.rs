@@ -2,6 +2,8 @@
 
 use glam::Vec3;
 
+use crate::geometry::in_support;
+
 /// Index of a record in its cache, stable for the cache's lifetime.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct RecordId(pub u32);
@@ -127,6 +129,23 @@ impl Record {
             }
         }
         Ok(())
+    }
+
+    /// The support radius a·R' at accuracy a: the sphere around [`position`](Self::position)
+    /// outside which every built-in weight is 0, and the footprint neighbor clamping, the
+    /// in-front tolerance and the index's fallback key measure against.
+    #[inline]
+    #[must_use]
+    pub fn footprint(&self, accuracy: f32) -> f32 {
+        accuracy * self.radius
+    }
+
+    /// Whether `p` lies strictly inside the support sphere a·R' ([`in_support`], the one rule
+    /// the weights, the store and the indices share).
+    #[inline]
+    #[must_use]
+    pub fn supports(&self, p: Vec3, accuracy: f32) -> bool {
+        in_support(self.position, self.footprint(accuracy), p)
     }
 
     /// ‖p − pᵢ‖ in units of R', stretched along the minor axis of an elliptical record:

@@ -21,7 +21,7 @@
 //! [`ErrorControl::Hessian`] replaces steps 1–2 by second-order error control: an elliptical
 //! record sized from the irradiance Hessian ([`hessian_ellipse`]); steps 3–5 stay.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::error::{ConfigError, EstimateError};
 use crate::estimate::{HemisphereEstimate, TangentHessian};
@@ -191,14 +191,28 @@ impl Sanitised {
 /// A channel darker than 1/1000 of the brightest is measured against that floor, so an
 /// invisible channel cannot collapse the radius. `f32::INFINITY` when there is no gradient.
 pub fn gradient_radius_limit(irradiance: Vec3, translational_gradient: &Gradient) -> f32 {
+    // In f64: squaring an f32 gradient beyond 1.8·10¹⁹ (or below 10⁻¹⁹) would overflow
+    // (underflow) and skip the limit.
+    radius_limit(irradiance, translational_gradient, DVec3::length)
+}
+
+/// Per channel c, the change the first-order term may make over a record: E_c, but at least
+/// 1/1000 of the brightest channel, so an invisible channel cannot collapse the radius (the
+/// one brightness floor of the gradient limit, the elliptical limit and the ellipse cap).
+fn allowed_changes(irradiance: Vec3) -> [f64; 3] {
     let floor = 1e-3 * f64::from(irradiance.max_element());
+    std::array::from_fn(|c| f64::from(irradiance[c]).max(floor))
+}
+
+/// min over channels of [`allowed_changes`]_c / `rate(∇t E_c)` for the channels whose rate is
+/// positive; `f32::INFINITY` when none is.
+fn radius_limit(irradiance: Vec3, gradient: &Gradient, rate: impl Fn(DVec3) -> f64) -> f32 {
+    let allowed = allowed_changes(irradiance);
     let mut limit = f64::INFINITY;
-    for (c, gradient) in translational_gradient.iter().enumerate() {
-        // In f64: squaring an f32 gradient beyond 1.8·10¹⁹ (or below 10⁻¹⁹) would overflow
-        // (underflow) and skip the limit.
-        let magnitude = gradient.as_dvec3().length();
-        if magnitude > 0.0 {
-            limit = limit.min(f64::from(irradiance[c]).max(floor) / magnitude);
+    for (c, g) in gradient.iter().enumerate() {
+        let rate = rate(g.as_dvec3());
+        if rate > 0.0 {
+            limit = limit.min(allowed[c] / rate);
         }
     }
     limit as f32
@@ -346,15 +360,9 @@ pub fn hessian_ellipse(
         if !gradient_limit {
             return f32::INFINITY;
         }
-        let floor = 1e-3 * f64::from(irradiance.max_element());
-        let mut limit = f64::INFINITY;
-        for (c, g) in translational_gradient.iter().enumerate() {
-            let slope = g.as_dvec3().dot(axis.as_dvec3()).abs();
-            if slope > 0.0 {
-                limit = limit.min(f64::from(irradiance[c]).max(floor) / slope);
-            }
-        }
-        limit as f32
+        radius_limit(irradiance, translational_gradient, |g| {
+            g.dot(axis.as_dvec3()).abs()
+        })
     };
     let (mut u_major, mut u_minor) = (hessian.major_axis, hessian.minor_axis);
     let mut major = from_eigenvalue(hessian.major_eigenvalue).min(along(u_major));
@@ -404,7 +412,7 @@ fn cap_gradient_over_ellipse(
     radius: f32,
     anisotropy: &Anisotropy,
 ) {
-    let floor = 1e-3 * f64::from(irradiance.max_element());
+    let allowed_changes = allowed_changes(irradiance);
     for (c, g) in gradient.iter_mut().enumerate() {
         // In f64, for the same reason as `gradient_radius_limit`.
         let gd = g.as_dvec3();
@@ -412,7 +420,7 @@ fn cap_gradient_over_ellipse(
         let v_squared = (gd.length_squared() - u * u).max(0.0);
         let ratio = f64::from(anisotropy.ratio);
         let change = f64::from(radius) * (v_squared + (ratio * u).powi(2)).sqrt();
-        let allowed = f64::from(irradiance[c]).max(floor);
+        let allowed = allowed_changes[c];
         if change > allowed {
             *g = (gd * (allowed / change)).as_vec3();
         }

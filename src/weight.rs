@@ -20,7 +20,6 @@
 //! Implement [`WeightFunction`] to plug in your own.
 
 use crate::error::ConfigError;
-use crate::geometry::in_support;
 use crate::query::QueryPoint;
 use crate::record::Record;
 
@@ -36,7 +35,7 @@ pub trait WeightFunction: Send + Sync {
     /// Radius of the sphere around the record outside which [`weight`](Self::weight) is 0
     /// for accuracy `a`. The default, a·R', fits every built-in weight.
     fn support_radius(&self, record: &Record, accuracy: f32) -> f32 {
-        accuracy * record.radius
+        record.footprint(accuracy)
     }
 
     /// Runs `visitor` with the concrete weight function. An enum over several weights (such
@@ -72,7 +71,16 @@ pub const IN_FRONT_TOLERANCE: f32 = 0.05;
 /// makes the test independent of the scene's units.
 pub fn is_in_front(record: &Record, point: &QueryPoint, accuracy: f32) -> bool {
     let d = 0.5 * (point.position - record.position).dot(point.normal + record.normal);
-    d < -IN_FRONT_TOLERANCE * accuracy * record.radius
+    d < -IN_FRONT_TOLERANCE * record.footprint(accuracy)
+}
+
+/// The built-in weights' cheap rejections, run before anything else because most candidates
+/// an index proposes fail one of them: `Some(n·nᵢ)` if the normals face the same side
+/// (n·nᵢ > 0) and the point lies inside the support sphere a·R' ([`Record::supports`]).
+#[inline]
+fn facing_in_support(record: &Record, point: &QueryPoint, accuracy: f32) -> Option<f32> {
+    let cos = point.normal.dot(record.normal);
+    (cos > 0.0 && record.supports(point.position, accuracy)).then_some(cos)
 }
 
 /// The classical weight of Ward et al. 1988: w = 1/ε with
@@ -84,12 +92,9 @@ pub struct Ward;
 impl WeightFunction for Ward {
     #[inline]
     fn weight(&self, record: &Record, point: &QueryPoint, accuracy: f32) -> f32 {
-        let cos = point.normal.dot(record.normal);
-        let footprint = accuracy * record.radius;
-        // Cheap rejections first: most candidates an index proposes fail one of these.
-        if !(cos > 0.0) || !in_support(record.position, footprint, point.position) {
+        let Some(cos) = facing_in_support(record, point, accuracy) else {
             return 0.0;
-        }
+        };
         let epsilon = record.relative_distance(point.position) + (1.0 - cos).max(0.0).sqrt();
         if !(epsilon < accuracy) || is_in_front(record, point, accuracy) {
             return 0.0;
@@ -142,11 +147,9 @@ impl Default for TabellionLamorlette {
 impl WeightFunction for TabellionLamorlette {
     #[inline]
     fn weight(&self, record: &Record, point: &QueryPoint, accuracy: f32) -> f32 {
-        let cos = point.normal.dot(record.normal);
-        let footprint = accuracy * record.radius;
-        if !(cos > 0.0) || !in_support(record.position, footprint, point.position) {
+        let Some(cos) = facing_in_support(record, point, accuracy) else {
             return 0.0;
-        }
+        };
         let position_term = record.relative_distance(point.position) / accuracy;
         let normal_term = (1.0 - cos).max(0.0).sqrt() * self.inv_normal_term_max;
         let w = 1.0 - position_term.max(normal_term);
@@ -201,11 +204,9 @@ impl Default for HatProduct {
 impl WeightFunction for HatProduct {
     #[inline]
     fn weight(&self, record: &Record, point: &QueryPoint, accuracy: f32) -> f32 {
-        let cos = point.normal.dot(record.normal);
-        let footprint = accuracy * record.radius;
-        if !(cos > 0.0) || !in_support(record.position, footprint, point.position) {
+        let Some(cos) = facing_in_support(record, point, accuracy) else {
             return 0.0;
-        }
+        };
         let distance_hat = 1.0 - record.relative_distance(point.position) / accuracy;
         let chord = (2.0 - 2.0 * cos).max(0.0).sqrt();
         let normal_hat = 1.0 - chord * self.inv_max_chord;

@@ -19,6 +19,7 @@ pub use octree::{Octree, OctreeParams};
 pub use single_reference::SingleReferenceOctree;
 
 use glam::{DVec3, Vec3};
+use smallvec::SmallVec;
 
 use crate::geometry::{Aabb, squared_norm};
 use crate::record::RecordId;
@@ -196,6 +197,82 @@ fn grow_towards(root: &Cube, center: Vec3, radius: f32) -> Option<(Cube, usize)>
     }
     let grown = Cube { min, max };
     (grown.is_finite() && child_bounds(&grown, old_octant) == *root).then_some((grown, old_octant))
+}
+
+/// "No child" in [`Node::children`].
+pub(crate) const NO_CHILD: u32 = u32::MAX;
+
+/// A node of either octree: eight child slots into the tree's node vector and the records
+/// stored here (inline up to `A`'s length, the rest on the heap).
+#[derive(Clone, Debug)]
+pub(crate) struct Node<A: smallvec::Array<Item = RecordId>> {
+    pub(crate) children: [u32; 8],
+    pub(crate) records: SmallVec<A>,
+}
+
+impl<A: smallvec::Array<Item = RecordId>> Default for Node<A> {
+    fn default() -> Self {
+        Self {
+            children: [NO_CHILD; 8],
+            records: SmallVec::new(),
+        }
+    }
+}
+
+/// The child of `node` in `octant`, created empty if missing.
+pub(crate) fn child_or_insert<A: smallvec::Array<Item = RecordId>>(
+    nodes: &mut Vec<Node<A>>,
+    node: u32,
+    octant: usize,
+) -> u32 {
+    let existing = nodes[node as usize].children[octant];
+    if existing != NO_CHILD {
+        return existing;
+    }
+    nodes.push(Node::default());
+    let created = (nodes.len() - 1) as u32;
+    nodes[node as usize].children[octant] = created;
+    created
+}
+
+/// The root-growth planner both octrees share: doubles the root cube `bounds` towards the
+/// sphere (`center`, `toward_radius`) ([`grow_towards`]) until `fits` accepts it, then pushes
+/// one new root node per doubling (the old root as its child) and updates `root`, `bounds`
+/// and `growth`. Plans on a copy first, so a hopeless record — more than `max_growth`
+/// doublings over the tree's lifetime, or a grown root that would not hold the old one
+/// exactly — leaves the tree as it was. Returns whether the root now fits.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn grow_root<A: smallvec::Array<Item = RecordId>>(
+    nodes: &mut Vec<Node<A>>,
+    root: &mut u32,
+    bounds: &mut Cube,
+    growth: &mut u32,
+    max_growth: u32,
+    center: Vec3,
+    toward_radius: f32,
+    fits: impl Fn(&Cube) -> bool,
+) -> bool {
+    let mut planned = Vec::new();
+    let mut grown = *bounds;
+    while !fits(&grown) {
+        if *growth + planned.len() as u32 >= max_growth {
+            return false;
+        }
+        let Some((next, old_octant)) = grow_towards(&grown, center, toward_radius) else {
+            return false;
+        };
+        planned.push(old_octant);
+        grown = next;
+    }
+    for old_octant in planned {
+        let mut new_root = Node::default();
+        new_root.children[old_octant] = *root;
+        nodes.push(new_root);
+        *root = (nodes.len() - 1) as u32;
+        *growth += 1;
+    }
+    *bounds = grown;
+    true
 }
 
 #[cfg(test)]

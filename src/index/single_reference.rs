@@ -3,29 +3,18 @@
 use glam::Vec3;
 use smallvec::SmallVec;
 
-use super::{Cube, RecordIndex, child_bounds, grow_towards, octant, root_cube};
+use super::{
+    Cube, NO_CHILD, RecordIndex, child_bounds, child_or_insert, grow_root, octant, root_cube,
+};
 use crate::geometry::Aabb;
 use crate::record::RecordId;
 
-const NO_CHILD: u32 = u32::MAX;
 const MAX_DEPTH: u32 = 20;
 /// Doublings of the root over the tree's lifetime.
 const MAX_GROWTH: u32 = 64;
 
-#[derive(Clone, Debug)]
-struct Node {
-    children: [u32; 8],
-    records: SmallVec<[RecordId; 2]>,
-}
-
-impl Default for Node {
-    fn default() -> Self {
-        Self {
-            children: [NO_CHILD; 8],
-            records: SmallVec::new(),
-        }
-    }
-}
+/// A node of this tree: two records inline (each record is stored once).
+type Node = super::Node<[RecordId; 2]>;
 
 /// Each record stored once, in the deepest node that holds its centre and whose edge is at
 /// least its support diameter. The record's sphere then lies inside the node's cube grown by
@@ -89,29 +78,21 @@ impl RecordIndex for SingleReferenceOctree {
 
     fn insert(&mut self, id: RecordId, center: Vec3, radius: f32) {
         self.len += 1;
-        // Plan the growth first: a record out of reach leaves the root as it was.
+        // A record out of reach leaves the root as it was.
         let fits = |b: &Cube| b.contains(center) && b.edge() >= 2.0 * f64::from(radius);
-        let mut planned = Vec::new();
-        let mut bounds = self.bounds;
-        while !fits(&bounds) {
-            let grown = grow_towards(&bounds, center, 0.0);
-            let Some((grown, old_octant)) =
-                grown.filter(|_| self.growth + (planned.len() as u32) < MAX_GROWTH)
-            else {
-                self.oversized.push(id);
-                return;
-            };
-            planned.push(old_octant);
-            bounds = grown;
+        if !grow_root(
+            &mut self.nodes,
+            &mut self.root,
+            &mut self.bounds,
+            &mut self.growth,
+            MAX_GROWTH,
+            center,
+            0.0,
+            fits,
+        ) {
+            self.oversized.push(id);
+            return;
         }
-        for old_octant in planned {
-            let mut root = Node::default();
-            root.children[old_octant] = self.root;
-            self.nodes.push(root);
-            self.root = (self.nodes.len() - 1) as u32;
-            self.growth += 1;
-        }
-        self.bounds = bounds;
         let mut node = self.root;
         let mut bounds = self.bounds;
         for _ in 0..MAX_DEPTH {
@@ -119,15 +100,7 @@ impl RecordIndex for SingleReferenceOctree {
                 break;
             }
             let i = octant(bounds.center(), center);
-            let child = self.nodes[node as usize].children[i];
-            node = if child == NO_CHILD {
-                self.nodes.push(Node::default());
-                let created = (self.nodes.len() - 1) as u32;
-                self.nodes[node as usize].children[i] = created;
-                created
-            } else {
-                child
-            };
+            node = child_or_insert(&mut self.nodes, node, i);
             bounds = child_bounds(&bounds, i);
         }
         self.nodes[node as usize].records.push(id);

@@ -49,6 +49,16 @@ pub struct HemisphereCell {
     pub back_face: bool,
 }
 
+impl HemisphereCell {
+    /// The radiance the estimates use: a negative or non-finite channel reads as 0 (the one
+    /// sanitiser of the grid's estimate and the Hessian).
+    #[must_use]
+    pub fn sanitised_radiance(&self) -> Vec3 {
+        let l = self.radiance;
+        Vec3::select(l.cmpge(Vec3::ZERO) & l.is_finite_mask(), l, Vec3::ZERO)
+    }
+}
+
 /// Per-band constants of the grid (sin θ, cos θ at the walls and the centre).
 #[derive(Clone, Copy, Debug)]
 struct Band {
@@ -280,7 +290,7 @@ impl HemisphereGrid {
                 continue;
             }
             let l = cell.radiance;
-            let clean = Vec3::select(l.cmpge(Vec3::ZERO) & l.is_finite_mask(), l, Vec3::ZERO);
+            let clean = cell.sanitised_radiance();
             let d = if cell.distance.is_nan() {
                 f32::INFINITY
             } else {

@@ -27,7 +27,7 @@
 
 use glam::{DMat3, DVec3, Vec3};
 
-use super::grid::HemisphereGrid;
+use super::grid::{HemisphereCell, HemisphereGrid};
 pub use crate::estimate::TangentHessian;
 
 /// The integrals of one edge, in `f64`.
@@ -407,10 +407,7 @@ pub fn occlusion_derivatives(grid: &HemisphereGrid) -> OcclusionDerivatives {
     let radiance: Vec<Vec3> = grid
         .cells()
         .iter()
-        .map(|c| {
-            let l = c.radiance;
-            Vec3::select(l.cmpge(Vec3::ZERO) & l.is_finite_mask(), l, Vec3::ZERO)
-        })
+        .map(HemisphereCell::sanitised_radiance)
         .collect();
     let channel = |c: usize| -> Vec<f64> { radiance.iter().map(|l| f64::from(l[c])).collect() };
     let (red, green, blue) = (channel(0), channel(1), channel(2));

@@ -10,8 +10,8 @@
 use glam::Vec3;
 use smallvec::SmallVec;
 
-use super::{NO_CHILD, Node, Octree};
-use crate::index::{Cube, child_bounds, grow_towards, octant};
+use super::Octree;
+use crate::index::{Cube, NO_CHILD, child_bounds, child_or_insert, grow_root, octant};
 use crate::record::RecordId;
 
 /// The deepest level any record is stored at, whatever [`super::OctreeParams::max_depth`]
@@ -25,28 +25,16 @@ impl Octree {
     /// not hold the old one exactly as its child ([`grow_towards`]). Returns whether the root
     /// now contains the sphere.
     pub(super) fn grow_to_contain(&mut self, center: Vec3, radius: f32) -> bool {
-        // Plan on a copy first, so a hopeless record cannot leave a grown root behind.
-        let mut planned = Vec::new();
-        let mut bounds = self.bounds;
-        while !bounds.contains_sphere(center, radius) {
-            if self.growth + planned.len() as u32 >= self.params.max_growth {
-                return false;
-            }
-            let Some((grown, old_octant)) = grow_towards(&bounds, center, radius) else {
-                return false;
-            };
-            planned.push(old_octant);
-            bounds = grown;
-        }
-        for old_octant in planned {
-            let mut root = Node::default();
-            root.children[old_octant] = self.root;
-            self.nodes.push(root);
-            self.root = (self.nodes.len() - 1) as u32;
-            self.growth += 1;
-        }
-        self.bounds = bounds;
-        true
+        grow_root(
+            &mut self.nodes,
+            &mut self.root,
+            &mut self.bounds,
+            &mut self.growth,
+            self.params.max_growth,
+            center,
+            radius,
+            |b| b.contains_sphere(center, radius),
+        )
     }
 
     /// Stores `id` in every node of its level that the sphere overlaps, below `node`.
@@ -80,14 +68,7 @@ impl Octree {
     }
 
     fn child_or_insert(&mut self, node: u32, octant: usize) -> u32 {
-        let existing = self.nodes[node as usize].children[octant];
-        if existing != NO_CHILD {
-            return existing;
-        }
-        self.nodes.push(Node::default());
-        let created = (self.nodes.len() - 1) as u32;
-        self.nodes[node as usize].children[octant] = created;
-        created
+        child_or_insert(&mut self.nodes, node, octant)
     }
 
     /// Visits the records of the nodes on the path from the root to the leaf holding `p`.

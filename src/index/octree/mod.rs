@@ -8,33 +8,18 @@ mod params;
 pub use params::OctreeParams;
 
 use glam::Vec3;
-use smallvec::SmallVec;
 
 use super::{Cube, RecordIndex, root_cube};
 use crate::geometry::Aabb;
 use crate::record::RecordId;
 
-const NO_CHILD: u32 = u32::MAX;
-
-#[derive(Clone, Debug)]
-struct Node {
-    children: [u32; 8],
-    records: SmallVec<[RecordId; 6]>,
-}
-
-impl Default for Node {
-    fn default() -> Self {
-        Self {
-            children: [NO_CHILD; 8],
-            records: SmallVec::new(),
-        }
-    }
-}
+/// A node of this tree: six records inline.
+type Node = super::Node<[RecordId; 6]>;
 
 /// A PBRT-style octree: each record is referenced from every node it overlaps on the level
 /// where nodes first become smaller than its support sphere, so a lookup walks one path.
 ///
-/// Node lists are inline [`SmallVec`]s. The root doubles towards records that fall outside
+/// Node lists are inline [`SmallVec`](smallvec::SmallVec)s. The root doubles towards records that fall outside
 /// it (the old root becomes one of its children).
 #[derive(Clone, Debug)]
 pub struct Octree {
