@@ -14,13 +14,13 @@ mod common;
 use std::sync::RwLock;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use irradiance_cache::config::{TabellionLamorlette, WeightFunction, Weighting};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::index::{BruteForce, Octree, RecordIndex, SingleReferenceOctree};
 use irradiance_cache::query::{Reprojection, Static};
-use irradiance_cache::{
-    Aabb, CacheMode, GradientTerms, HemisphereEstimate, IrradianceCache, QueryPoint, RecordId,
-    RecordStore, TabellionLamorlette, WeightFunction, Weighting,
-};
+use irradiance_cache::record::{GradientTerms, RecordId};
+use irradiance_cache::store::RecordStore;
+use irradiance_cache::{Aabb, CacheMode, HemisphereEstimate, IrradianceCache, QueryPoint};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{AABB, RTree};
 use std::hint::black_box;
@@ -143,7 +143,7 @@ fn bench_insert(c: &mut Criterion) {
                 b.iter(|| {
                     let cache = IrradianceCache::builder(common::room_bounds())
                         .neighbor_clamping(clamping)
-                        .limits(irradiance_cache::SpacingLimits::World {
+                        .limits(irradiance_cache::config::SpacingLimits::World {
                             min: 0.0005,
                             max: 0.05,
                         })

@@ -13,8 +13,9 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use irradiance_cache::config::SpacingLimits;
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint, SpacingLimits};
+use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
 
 const RECORDS: usize = 10_000;
 

@@ -30,9 +30,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use irradiance_cache::glam::{Vec2, Vec3};
+use irradiance_cache::record::GradientTerms;
 use irradiance_cache::{
-    GradientTerms, HemisphereSampler, QueryPoint, SampleRay, SampleResult, StratifiedParams,
-    StratifiedSampler,
+    HemisphereSampler, QueryPoint, SampleRay, SampleResult, StratifiedParams, StratifiedSampler,
 };
 use rayon::prelude::*;
 use tracer::camera::{Camera, CameraPose};

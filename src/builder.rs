@@ -4,7 +4,9 @@ use crate::cache::IrradianceCache;
 use crate::config::CacheConfig;
 use crate::error::ConfigError;
 use crate::geometry::Aabb;
-use crate::index::{Octree, OctreeParams, RecordIndex};
+#[cfg(feature = "internals")]
+use crate::index::RecordIndex;
+use crate::index::{Octree, OctreeParams};
 use crate::record::GradientTerms;
 use crate::spacing::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
 use crate::weight::{WeightFunction, Weighting};
@@ -19,7 +21,8 @@ impl IrradianceCache<Weighting, Octree> {
 /// Builds an [`IrradianceCache`]; every setter documents its default in [`CacheConfig`].
 ///
 /// ```
-/// use irradiance_cache::{Aabb, IrradianceCache, SpacingLimits, glam::Vec3};
+/// use irradiance_cache::{Aabb, IrradianceCache, glam::Vec3};
+/// use irradiance_cache::config::{SpacingLimits};
 /// let cache = IrradianceCache::builder(Aabb::new(Vec3::ZERO, Vec3::splat(10.0)))
 ///     .accuracy(0.15)
 ///     .limits(SpacingLimits::World { min: 0.01, max: 0.5 })
@@ -146,14 +149,14 @@ impl<W: WeightFunction> CacheBuilder<W> {
     }
 
     /// The octree's depth and growth limits (default [`OctreeParams::default`]); used by
-    /// [`build`](Self::build), ignored by [`build_with_index`](Self::build_with_index).
+    /// [`build`](Self::build), ignored by `build_with_index`.
     #[must_use]
     pub fn octree(mut self, params: OctreeParams) -> Self {
         self.octree = params;
         self
     }
 
-    /// The cache, indexed by the PBRT-style [`Octree`] with the [`octree`](Self::octree)
+    /// The cache, indexed by the PBRT-style `Octree` with the [`octree`](Self::octree)
     /// parameters.
     pub fn build(self) -> Result<IrradianceCache<W, Octree>, ConfigError> {
         let index = Octree::with_params(self.bounds, self.octree);
@@ -162,6 +165,7 @@ impl<W: WeightFunction> CacheBuilder<W> {
 
     /// The cache over another spatial index, built with [`RecordIndex::with_bounds`] (for
     /// tests and benchmarks).
+    #[cfg(feature = "internals")]
     pub fn build_with_index<I: RecordIndex>(self) -> Result<IrradianceCache<W, I>, ConfigError> {
         IrradianceCache::new(self.bounds, self.config)
     }

@@ -111,7 +111,7 @@ impl<I: RecordIndex> Default for Inner<I> {
 /// outside any lock.
 ///
 /// `W` is the weight function ([`Weighting`] by default, or your own [`WeightFunction`]);
-/// `I` the spatial index ([`Octree`] by default).
+/// `I` the spatial index (`Octree` by default).
 ///
 /// ```
 /// use irradiance_cache::{Aabb, CacheMode, HemisphereEstimate, IrradianceCache, QueryPoint};
@@ -149,7 +149,7 @@ pub struct IrradianceCache<W = Weighting, I = Octree> {
 
 impl<W: std::fmt::Debug, I: RecordIndex> std::fmt::Debug for IrradianceCache<W, I> {
     /// The configuration, bounds, mode and statistics; not the records (see
-    /// [`IrradianceCache::with_store`]).
+    /// `IrradianceCache::with_store`).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let records = self.inner.read().store.len();
         f.debug_struct("IrradianceCache")
@@ -256,13 +256,14 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
 
     /// Runs `f` with read access to the record store (lookups by other threads continue;
     /// insertions wait until `f` returns).
+    #[cfg(feature = "internals")]
     pub fn with_store<R>(&self, f: impl FnOnce(&RecordStore<I>) -> R) -> R {
         f(&self.inner.read().store)
     }
 
     /// A copy of every record, indexed by [`RecordId::index`].
     pub fn records(&self) -> Vec<Record> {
-        self.with_store(|s| s.records().to_vec())
+        self.inner.read().store.records().to_vec()
     }
 
     /// Interpolates the cache at a query with the current mode's accuracy.
@@ -317,7 +318,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     }
 
     /// Turns an estimate at a query into a record with the insertion heuristics
-    /// ([`crate::spacing`]) and neighbor clamping ([`crate::neighbor`]), and inserts it,
+    /// (`crate::spacing`) and neighbor clamping (`crate::neighbor`), and inserts it,
     /// whatever the mode.
     ///
     /// # Errors

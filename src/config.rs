@@ -1,9 +1,13 @@
-//! Cache configuration and its documented defaults (the builder is in `builder`).
+//! Cache configuration and its documented defaults: [`CacheConfig`], set through the
+//! [`CacheBuilder`](crate::CacheBuilder), and the types its fields take.
 
 use crate::error::ConfigError;
-use crate::record::GradientTerms;
-use crate::spacing::SpacingConfig;
-use crate::weight::Weighting;
+pub use crate::index::OctreeParams;
+pub use crate::record::GradientTerms;
+pub use crate::spacing::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
+pub use crate::weight::{
+    HatProduct, TabellionLamorlette, Ward, WeightFunction, WeightVisitor, Weighting,
+};
 
 /// Everything that shapes records and lookups.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -29,7 +29,7 @@ pub struct HemisphereEstimate {
     /// it ([`StratifiedParams::contact_pixels`](crate::sampler::StratifiedParams::contact_pixels)).
     pub contact_resampled: bool,
     /// The tangent-plane Hessian of the relative irradiance, for Hessian-based error control
-    /// ([`hessian`](crate::sampler::hessian)); `None` when the sampler does not compute it. When present,
+    /// (`hessian`); `None` when the sampler does not compute it. When present,
     /// `translational_gradient` is the occlusion-aware gradient computed with it.
     pub hessian: Option<TangentHessian>,
 }

@@ -120,7 +120,7 @@ impl Aabb {
     }
 
     /// Whether the sphere touches the box (closed test: touching counts). Computed in `f64`
-    /// like [`in_support`], so radii and distances beyond √f32::MAX do not overflow into
+    /// like `in_support`, so radii and distances beyond √f32::MAX do not overflow into
     /// "everything touches".
     pub fn intersects_sphere(&self, center: Vec3, radius: f32) -> bool {
         let closest = center.clamp(self.min, self.max);

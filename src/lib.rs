@@ -7,18 +7,24 @@
 //!
 //! * record spacing from the harmonic-mean or minimum ray length, limited by the
 //!   translational gradient and clamped to \[Rmin, Rmax\] in world space or in projected
-//!   pixels ([`spacing`]);
+//!   pixels ([`config::SpacingConfig`]);
 //! * Hessian-based error control with elliptical records (Schwarzhaupt, Jensen & Jarosz
-//!   2012) as an alternative to the split sphere ([`ErrorControl`], [`sampler::hessian`]);
-//! * neighbor clamping on the unclamped radius ([`neighbor`]);
-//! * Ward–Heckbert rotational and translational gradients ([`Record::extrapolate`]);
-//! * Ward's weight and bounded weights that vanish at the record's border ([`weight`]);
-//! * a PBRT-style octree whose lookups walk a single path ([`index`]);
+//!   2012) as an alternative to the split sphere ([`config::ErrorControl`]);
+//! * neighbor clamping on the unclamped radius;
+//! * Ward–Heckbert rotational and translational gradients ([`record::Record::extrapolate`]);
+//! * Ward's weight and bounded weights that vanish at the record's border
+//!   ([`config::Weighting`]);
+//! * a PBRT-style octree whose lookups walk a single path ([`config::OctreeParams`]);
 //! * a thread-safe facade with two-pass modes and statistics ([`IrradianceCache`]);
 //! * first-pass pixel orders ([`passes`]), last-query reuse and a reprojection hook for
 //!   motion blur ([`query`]);
 //! * versioned, checksummed cache files with parameter fingerprints, atomic saves and
 //!   deterministic merges ([`persist`]).
+//!
+//! The crate root holds the names a tracer needs; [`config`] the types of the configuration's
+//! fields. The internals (record store, spatial indices, neighbor clamping, the Hessian's
+//! derivatives) are private; the `internals` cargo feature makes them public for this crate's
+//! own tests and benchmarks, without semver guarantees.
 //!
 //! The renderer supplies shading points ([`CacheQuery`]) and a hemisphere estimator
 //! ([`HemisphereSampler`]); the cache decides when to sample and interpolates otherwise.
@@ -55,42 +61,46 @@
 // `!(x < y)` is how this crate rejects NaN together with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+/// Declares modules that are public with the `internals` cargo feature (for this crate's
+/// tests and benchmarks; not covered by semantic versioning) and private otherwise. Without
+/// the feature, items only those tests reach are unused, hence `allow(dead_code)`.
+macro_rules! internal_modules {
+    ($($name:ident),* $(,)?) => {$(
+        #[cfg(feature = "internals")]
+        pub mod $name;
+        #[cfg(not(feature = "internals"))]
+        #[allow(dead_code, unused_imports)]
+        mod $name;
+    )*};
+}
+
 mod builder;
-pub mod cache;
 pub mod config;
-pub mod error;
 mod estimate;
-pub mod geometry;
-pub mod index;
-pub mod neighbor;
 pub mod passes;
 pub mod persist;
 pub mod query;
 pub mod record;
 mod rng;
 pub mod sampler;
-pub mod spacing;
-pub mod stats;
-pub mod store;
 mod sync;
-pub mod weight;
+internal_modules!(
+    cache, error, geometry, index, neighbor, spacing, stats, store, weight
+);
 
 pub use glam;
 
+// The names a tracer needs (25); configuration types are in [`config`].
 pub use builder::CacheBuilder;
 pub use cache::{CacheMode, IrradianceCache, Outcome};
 pub use config::CacheConfig;
 pub use error::{CacheError, ConfigError, EstimateError, QueryError};
+pub use estimate::HemisphereEstimate;
 pub use geometry::Aabb;
-pub use passes::{PixelOrder, pixel_order};
 pub use persist::{CacheFile, PersistError};
 pub use query::{CacheQuery, QueryPoint, QueryReuse, Reprojection};
-pub use record::{Anisotropy, Gradient, GradientTerms, Record, RecordId};
 pub use sampler::{
-    HemisphereEstimate, HemisphereSampler, RayCaster, SampleRay, SampleResult, StratifiedParams,
-    StratifiedSampler,
+    HemisphereSampler, RayCaster, SampleRay, SampleResult, StratifiedParams, StratifiedSampler,
 };
-pub use spacing::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
 pub use stats::CacheStats;
-pub use store::{Interpolation, RecordStore};
-pub use weight::{HatProduct, TabellionLamorlette, Ward, WeightFunction, WeightVisitor, Weighting};
+pub use store::Interpolation;

@@ -26,7 +26,7 @@ pub type Gradient = [Vec3; 3];
 /// accuracy); a weight function decides how much the record contributes inside it.
 ///
 /// # Spacing state
-/// The insertion heuristics ([`crate::spacing`]) derive
+/// The insertion heuristics (`crate::spacing`) derive
 /// * `radius_unclamped` — R: the ray-length radius, limited by the translational gradient
 ///   (R ≤ E/‖∇t E‖) and by neighbor clamping (R ≤ R_k + ‖p − p_k‖);
 /// * `radius_min`, `radius_max` — the limits \[Rmin, Rmax\] in force when the record was created
@@ -34,7 +34,7 @@ pub type Gradient = [Vec3; 3];
 /// * `radius` — R' = max(min(R, Rmax), Rmin), the radius the weights use.
 ///
 /// Keeping all four lets neighbor clamping shrink R later and redo the clamp
-/// ([`crate::spacing::reclamp`]); clamping always operates on R, never on R'.
+/// (`crate::spacing::reclamp`); clamping always operates on R, never on R'.
 ///
 /// # Anisotropic validity
 /// Hessian-based error control (Schwarzhaupt et al. 2012, [`crate::spacing::ErrorControl`])
@@ -140,7 +140,7 @@ impl Record {
         accuracy * self.radius
     }
 
-    /// Whether `p` lies strictly inside the support sphere a·R' ([`in_support`], the one rule
+    /// Whether `p` lies strictly inside the support sphere a·R' (`in_support`, the one rule
     /// the weights, the store and the indices share).
     #[inline]
     #[must_use]

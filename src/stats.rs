@@ -22,7 +22,7 @@ pub struct CacheStats {
     /// Estimates refused as invalid (NaN or infinite irradiance, NaN distance).
     pub rejected_estimates: u64,
     /// Estimates that needed sanitising (negative irradiance, non-finite gradient, negative
-    /// distance); see [`crate::spacing::prepare_record`].
+    /// distance); see `crate::spacing::prepare_record`.
     pub sanitised_estimates: u64,
     /// New records whose R was lowered by a neighbour (neighbor clamping, step 1).
     pub neighbor_clamps: u64,

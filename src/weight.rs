@@ -1,7 +1,7 @@
 //! Weighting functions: how much a record contributes at a query point.
 //!
 //! The interpolated irradiance is E(p) = Σ wᵢ Eᵢ(p) / Σ wᵢ over the records with wᵢ > 0,
-//! Eᵢ(p) the record's extrapolation ([`crate::Record::extrapolate`]). Every built-in weight
+//! Eᵢ(p) the record's extrapolation (`crate::Record::extrapolate`). Every built-in weight
 //! is zero outside the footprint ‖p − pᵢ‖ < a·R'ᵢ, for opposite-facing normals, and for
 //! records in front of the point ([`is_in_front`]). Distances are measured with
 //! [`Record::relative_distance`], so every weight also honours the ellipse of a

@@ -4,11 +4,12 @@
 mod common;
 
 use common::surface_point;
+use irradiance_cache::config::SpacingLimits;
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::sampler::FixedSampler;
 use irradiance_cache::{
     Aabb, CacheError, CacheMode, ConfigError, EstimateError, HemisphereEstimate, IrradianceCache,
-    QueryError, QueryPoint, SpacingLimits,
+    QueryError, QueryPoint,
 };
 use proptest::prelude::*;
 

@@ -3,13 +3,13 @@
 use std::sync::mpsc;
 use std::time::Duration;
 
+use irradiance_cache::config::{SpacingLimits, WeightFunction};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::index::Octree;
+use irradiance_cache::record::Record;
 use irradiance_cache::sampler::Pcg32;
-use irradiance_cache::{
-    Aabb, CacheMode, HemisphereEstimate, IrradianceCache, QueryPoint, Record, RecordStore,
-    SpacingLimits, WeightFunction,
-};
+use irradiance_cache::store::RecordStore;
+use irradiance_cache::{Aabb, CacheMode, HemisphereEstimate, IrradianceCache, QueryPoint};
 
 const ROOM: f32 = 10.0;
 
@@ -62,7 +62,7 @@ fn cache() -> IrradianceCache {
 
 /// Every overlapping pair satisfies the neighbor-clamping inequality, every record its clamp.
 fn check_invariants(records: &[Record], accuracy: f32) {
-    let weighting = irradiance_cache::Weighting::default();
+    let weighting = irradiance_cache::config::Weighting::default();
     let mut store = RecordStore::<Octree>::new(Aabb::new(Vec3::ZERO, Vec3::splat(ROOM)));
     for r in records {
         assert_eq!(

@@ -175,7 +175,8 @@ fn eigen_axes_follow_the_occluder() {
 
 #[test]
 fn hessian_records_take_their_radii_from_the_closed_form_eigenvalues() {
-    use irradiance_cache::{Aabb, ErrorControl, IrradianceCache, SpacingLimits};
+    use irradiance_cache::config::{ErrorControl, SpacingLimits};
+    use irradiance_cache::{Aabb, IrradianceCache};
     // The long occluder along y: across it (x) E curves strongly, along it hardly at all.
     let occluder = Occluder {
         x: [-0.1, 0.1],

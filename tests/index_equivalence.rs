@@ -3,11 +3,12 @@
 mod common;
 
 use common::{clustered_point, estimate, near, surface_point, unit_offsets};
+use irradiance_cache::config::{WeightFunction, Weighting};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::index::{BruteForce, Octree, RecordIndex, SingleReferenceOctree};
-use irradiance_cache::{
-    Aabb, GradientTerms, IrradianceCache, QueryPoint, RecordStore, WeightFunction, Weighting,
-};
+use irradiance_cache::record::GradientTerms;
+use irradiance_cache::store::RecordStore;
+use irradiance_cache::{Aabb, IrradianceCache, QueryPoint};
 use proptest::collection::vec;
 use proptest::prelude::*;
 
@@ -38,7 +39,7 @@ proptest! {
         let records = source.records();
 
         // ... pushed unchanged into three indices (bounds smaller than the scene: they grow).
-        fn build<I: RecordIndex>(records: &[irradiance_cache::Record], w: &Weighting, a: f32) -> RecordStore<I> {
+        fn build<I: RecordIndex>(records: &[irradiance_cache::record::Record], w: &Weighting, a: f32) -> RecordStore<I> {
             let mut store = RecordStore::<I>::new(Aabb::new(Vec3::splat(2.0), Vec3::splat(3.0)));
             for r in records {
                 store.push(*r, w.support_radius(r, a)).unwrap();

@@ -10,14 +10,16 @@
 #[path = "../examples/render/tracer/mod.rs"]
 mod tracer;
 
+use irradiance_cache::config::{ErrorControl, Ward, Weighting};
 use irradiance_cache::glam::{DVec3, Vec2, Vec3};
+use irradiance_cache::passes::{PixelOrder, pixel_order};
+use irradiance_cache::record::Record;
 use irradiance_cache::sampler::hessian::occlusion_derivatives;
 use irradiance_cache::sampler::rng::mix64;
 use irradiance_cache::sampler::{HemisphereGrid, Pcg32, TangentHessian};
 use irradiance_cache::{
-    Aabb, CacheMode, ErrorControl, HemisphereEstimate, HemisphereSampler, IrradianceCache,
-    PixelOrder, QueryPoint, RayCaster, Record, SampleRay, SampleResult, StratifiedParams,
-    StratifiedSampler, Ward, Weighting, pixel_order,
+    Aabb, CacheMode, HemisphereEstimate, HemisphereSampler, IrradianceCache, QueryPoint, RayCaster,
+    SampleRay, SampleResult, StratifiedParams, StratifiedSampler,
 };
 use proptest::prelude::*;
 use rayon::prelude::*;

@@ -1,14 +1,15 @@
 //! Regression tests for the defects an outside suite found through the public API (issue 12),
 //! and property tests over the classes of input they belong to. Public API only.
 
+use irradiance_cache::config::{SpacingLimits, Ward, Weighting};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::index::BruteForce;
 use irradiance_cache::persist::{self, CacheFile, Fingerprint, PersistError};
+use irradiance_cache::record::{Anisotropy, Record};
 use irradiance_cache::sampler::{HemisphereGrid, SampleRay, SampleResult};
 use irradiance_cache::{
-    Aabb, Anisotropy, CacheConfig, CacheMode, ConfigError, HemisphereEstimate, HemisphereSampler,
-    IrradianceCache, QueryError, QueryPoint, Record, SpacingLimits, StratifiedParams,
-    StratifiedSampler, Ward, Weighting,
+    Aabb, CacheConfig, CacheMode, ConfigError, HemisphereEstimate, HemisphereSampler,
+    IrradianceCache, QueryError, QueryPoint, StratifiedParams, StratifiedSampler,
 };
 
 fn bounds() -> Aabb {
@@ -373,11 +374,11 @@ fn merging_elliptical_records_does_not_depend_on_file_order() {
 // ---------------------------------------------------------------------------------------
 // Property tests over the classes of input the defects belong to.
 
+use irradiance_cache::config::{HatProduct, TabellionLamorlette, WeightFunction};
 use irradiance_cache::geometry::in_support;
 use irradiance_cache::index::{Octree, OctreeParams, RecordIndex, SingleReferenceOctree};
-use irradiance_cache::{
-    GradientTerms, HatProduct, RecordId, RecordStore, TabellionLamorlette, WeightFunction,
-};
+use irradiance_cache::record::{GradientTerms, RecordId};
+use irradiance_cache::store::RecordStore;
 use proptest::collection::vec;
 use proptest::prelude::*;
 

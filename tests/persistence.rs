@@ -11,15 +11,16 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::{clustered_point, estimate, surface_point};
+use irradiance_cache::config::{
+    DistanceMeasure, HatProduct, SpacingLimits, TabellionLamorlette, Ward, Weighting,
+};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::persist::{
     self, CacheFile, Fingerprint, HEADER_LEN, MAX_RECORDS, PersistError, UserFingerprint,
 };
+use irradiance_cache::record::{GradientTerms, Record};
 use irradiance_cache::spacing::reclamp;
-use irradiance_cache::{
-    Aabb, CacheBuilder, DistanceMeasure, GradientTerms, HatProduct, HemisphereEstimate,
-    IrradianceCache, QueryPoint, Record, SpacingLimits, TabellionLamorlette, Ward, Weighting,
-};
+use irradiance_cache::{Aabb, CacheBuilder, HemisphereEstimate, IrradianceCache, QueryPoint};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, TestRunner};

@@ -3,13 +3,12 @@
 mod common;
 
 use common::{clustered_point, estimate, surface_point};
+use irradiance_cache::config::{ErrorControl, HatProduct, SpacingLimits, Ward, Weighting};
 use irradiance_cache::geometry::tangent_frame;
 use irradiance_cache::glam::Vec3;
+use irradiance_cache::record::Record;
 use irradiance_cache::sampler::TangentHessian;
-use irradiance_cache::{
-    Aabb, ErrorControl, HatProduct, HemisphereEstimate, IrradianceCache, QueryPoint, Record,
-    SpacingLimits, Ward, Weighting,
-};
+use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
 use proptest::collection::vec;
 use proptest::prelude::*;
 

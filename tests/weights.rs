@@ -3,11 +3,10 @@
 mod common;
 
 use common::{estimate, near, surface_point, unit_offsets};
+use irradiance_cache::config::{HatProduct, TabellionLamorlette, WeightFunction, Weighting};
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::{
-    Aabb, GradientTerms, HatProduct, HemisphereEstimate, IrradianceCache, QueryPoint, Record,
-    TabellionLamorlette, WeightFunction, Weighting,
-};
+use irradiance_cache::record::{GradientTerms, Record};
+use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
 use proptest::collection::vec;
 use proptest::prelude::*;
 
@@ -73,7 +72,7 @@ proptest! {
     ) {
         let irradiance = Vec3::new(e.0, e.1, e.2);
         let weighting = match kind {
-            0 => Weighting::Ward(irradiance_cache::Ward),
+            0 => Weighting::Ward(irradiance_cache::config::Ward),
             1 => Weighting::default(),
             _ => Weighting::HatProduct(HatProduct::default()),
         };

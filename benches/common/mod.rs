@@ -1,10 +1,13 @@
 //! Synthetic record sets shaped like a real cache, shared by the benchmarks.
 #![allow(dead_code)]
 
+use irradiance_cache::config::{WeightFunction, Weighting};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::index::RecordIndex;
+use irradiance_cache::record::Record;
 use irradiance_cache::sampler::Pcg32;
-use irradiance_cache::{Aabb, QueryPoint, Record, RecordStore, WeightFunction, Weighting};
+use irradiance_cache::store::RecordStore;
+use irradiance_cache::{Aabb, QueryPoint};
 
 /// A 10 × 10 × 10 room: six walls plus two inner slabs, so records lie on surfaces.
 pub const ROOM: f32 = 10.0;

@@ -38,10 +38,11 @@ mod reference;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use irradiance_cache::{
-    DistanceMeasure, ErrorControl, GradientTerms, HatProduct, PixelOrder, SpacingLimits, Ward,
-    Weighting,
+use irradiance_cache::config::{
+    DistanceMeasure, ErrorControl, HatProduct, SpacingLimits, Ward, Weighting,
 };
+use irradiance_cache::passes::PixelOrder;
+use irradiance_cache::record::GradientTerms;
 
 use metrics::{Reference, errors, fit_inverse_sqrt, reference_noise};
 use tracer::camera::{Camera, CameraPose};

@@ -24,12 +24,14 @@ use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use irradiance_cache::glam::Vec3;
-use irradiance_cache::persist;
-use irradiance_cache::{
-    CacheConfig, CacheStats, DistanceMeasure, ErrorControl, GradientTerms, HatProduct, PixelOrder,
-    SpacingLimits, TabellionLamorlette, Ward, Weighting,
+use irradiance_cache::config::{
+    DistanceMeasure, ErrorControl, HatProduct, SpacingLimits, TabellionLamorlette, Ward, Weighting,
 };
+use irradiance_cache::glam::Vec3;
+use irradiance_cache::passes::PixelOrder;
+use irradiance_cache::persist;
+use irradiance_cache::record::GradientTerms;
+use irradiance_cache::{CacheConfig, CacheStats};
 
 use tracer::camera::{Camera, CameraPose};
 use tracer::image::{Image, pixels_overlay, radius_range, ramp_legend, records_overlay};

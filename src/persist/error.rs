@@ -15,7 +15,7 @@ use super::fingerprint::Fingerprint;
 pub enum PersistError {
     /// Reading, writing, syncing or renaming failed.
     Io(io::Error),
-    /// The data does not start with [`super::MAGIC`]: not a cache file.
+    /// The data does not start with `super::MAGIC`: not a cache file.
     BadMagic,
     /// A format version this crate cannot read (it reads [`super::FORMAT_VERSION`]).
     UnsupportedVersion(u32),
@@ -32,7 +32,7 @@ pub enum PersistError {
     InvalidFingerprint(&'static str),
     /// More records than a cache can hold ([`super::MAX_RECORDS`]).
     TooManyRecords(u64),
-    /// A record breaks an invariant of [`crate::Record::validate`].
+    /// A record breaks an invariant of `crate::Record::validate`.
     InvalidRecord {
         /// Its index in its file.
         index: usize,

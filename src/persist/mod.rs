@@ -62,10 +62,15 @@ use crate::record::Record;
 use crate::weight::WeightFunction;
 
 pub use atomic::replace_atomically;
+#[cfg(feature = "internals")]
 pub use checksum::crc32c;
 pub use error::PersistError;
 pub use fingerprint::{Fingerprint, UserFingerprint, WeightFingerprint, WeightId};
-pub use format::{FORMAT_VERSION, HEADER_LEN, Header, MAGIC, MAX_RECORDS, RECORD_LEN, TRAILER_LEN};
+pub use format::{FORMAT_VERSION, Header, MAX_RECORDS};
+#[cfg(feature = "internals")]
+pub use format::{HEADER_LEN, MAGIC, RECORD_LEN, TRAILER_LEN};
+#[cfg(not(feature = "internals"))]
+use format::{HEADER_LEN, RECORD_LEN, TRAILER_LEN};
 pub use merge::{MergeReport, merge};
 
 /// Buffer size for reading files.
@@ -220,7 +225,7 @@ pub fn read_from(mut input: impl Read) -> Result<CacheFile, PersistError> {
     })
 }
 
-/// Reads and verifies only the header (the first [`HEADER_LEN`] bytes), e.g. to tell
+/// Reads and verifies only the header (the first `HEADER_LEN` bytes), e.g. to tell
 /// whether a file is stale without reading its records.
 ///
 /// # Errors

@@ -6,16 +6,22 @@
 //! stratified sampling with gradients, driven by the renderer's [`RayCaster`].
 
 mod grid;
+#[cfg(feature = "internals")]
 pub mod hessian;
-pub mod stratified;
+#[cfg(not(feature = "internals"))]
+#[allow(dead_code)]
+mod hessian;
+mod stratified;
 
 pub use crate::estimate::{HemisphereEstimate, TangentHessian};
+#[cfg(feature = "internals")]
 pub use crate::rng::Pcg32;
 
 pub use grid::{HemisphereCell, HemisphereGrid};
 pub use stratified::{RayCaster, SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
 
 /// The seedable generator of the hemisphere jitter (also the first pass's pixel shuffles).
+#[cfg(feature = "internals")]
 pub mod rng {
     pub use crate::rng::{Pcg32, mix64, point_seed};
 }
@@ -40,6 +46,7 @@ impl<F: FnMut(&QueryPoint) -> HemisphereEstimate> HemisphereSampler for F {
 
 /// A test double: returns the same estimate everywhere and counts its calls.
 #[derive(Clone, Debug)]
+#[cfg(feature = "internals")]
 pub struct FixedSampler {
     /// The estimate returned for every point.
     pub estimate: HemisphereEstimate,
@@ -47,6 +54,7 @@ pub struct FixedSampler {
     pub calls: u64,
 }
 
+#[cfg(feature = "internals")]
 impl FixedSampler {
     /// A sampler that always answers `estimate`.
     #[must_use]
@@ -55,6 +63,7 @@ impl FixedSampler {
     }
 }
 
+#[cfg(feature = "internals")]
 impl HemisphereSampler for FixedSampler {
     fn sample(&mut self, _point: &QueryPoint) -> HemisphereEstimate {
         self.calls += 1;

@@ -153,7 +153,7 @@ pub struct StratifiedParams {
     /// distance (they hit the surface's own neighbourhood). Default 10° (as Mitsuba).
     pub grazing_angle: f32,
     /// Also compute the occlusion-aware translational gradient and the irradiance Hessian
-    /// from the hit points ([`super::hessian`]), as Hessian-based error control needs. The
+    /// from the hit points (`super::hessian`), as Hessian-based error control needs. The
     /// estimate's translational gradient is then the occlusion-aware one. Default off (it
     /// costs about as much as the Ward–Heckbert sums again, but no rays).
     pub hessian: bool,
@@ -210,7 +210,7 @@ impl Default for StratifiedParams {
 
 /// A [`HemisphereSampler`] that traces one jittered ray per cell with a [`RayCaster`].
 ///
-/// Keep one per thread (it owns its grid). The jitter comes from [`Pcg32`] seeded by
+/// Keep one per thread (it owns its grid). The jitter comes from `Pcg32` seeded by
 /// `params.seed` and the point, so the same point always gives the same record.
 ///
 /// ```

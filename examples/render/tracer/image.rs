@@ -5,8 +5,8 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use irradiance_cache::Record;
 use irradiance_cache::glam::Vec3;
+use irradiance_cache::record::Record;
 
 use super::camera::Camera;
 

@@ -23,14 +23,16 @@
 
 use std::time::{Duration, Instant};
 
+use irradiance_cache::config::{ErrorControl, SpacingConfig, Weighting};
 use irradiance_cache::glam::{Vec2, Vec3};
+use irradiance_cache::passes::{PixelOrder, pixel_order};
 use irradiance_cache::persist::UserFingerprint;
 use irradiance_cache::query::Static;
+use irradiance_cache::record::{GradientTerms, Record};
 use irradiance_cache::sampler::{Pcg32, rng::mix64};
 use irradiance_cache::{
-    CacheMode, CacheStats, ErrorControl, GradientTerms, IrradianceCache, Outcome, PixelOrder,
-    QueryPoint, QueryReuse, Record, Reprojection, SpacingConfig, StratifiedParams,
-    StratifiedSampler, Weighting, pixel_order,
+    CacheMode, CacheStats, IrradianceCache, Outcome, QueryPoint, QueryReuse, Reprojection,
+    StratifiedParams, StratifiedSampler,
 };
 use rayon::prelude::*;
 
@@ -437,7 +439,7 @@ impl<'a> Renderer<'a> {
         let secondary = c.secondary.filter(|_| ic).map(|s| {
             IrradianceCache::builder(scene.bounds)
                 .accuracy(s.accuracy)
-                .limits(irradiance_cache::SpacingLimits::WORLD_DEFAULT)
+                .limits(irradiance_cache::config::SpacingLimits::WORLD_DEFAULT)
                 .build()
                 .expect("invalid secondary cache configuration")
         });
