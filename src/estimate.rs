@@ -37,9 +37,9 @@ pub struct HemisphereEstimate {
 impl HemisphereEstimate {
     /// An estimate of constant irradiance with no gradients, all rays at `distance`.
     #[must_use]
-    pub fn uniform(irradiance: Vec3, distance: f32) -> Self {
+    pub fn uniform(irradiance: impl Into<[f32; 3]>, distance: f32) -> Self {
         Self {
-            irradiance,
+            irradiance: crate::geometry::vec3(irradiance),
             rotational_gradient: [Vec3::ZERO; 3],
             translational_gradient: [Vec3::ZERO; 3],
             harmonic_mean_distance: distance,

@@ -17,6 +17,14 @@ pub fn in_support(center: Vec3, radius: f32, p: Vec3) -> bool {
     squared_norm(p.as_dvec3() - center.as_dvec3()) < r * r
 }
 
+/// Any 3-vector of the tracer's own math library as a [`Vec3`]: glam (every version),
+/// nalgebra, cgmath and ultraviolet vectors, `mint` types and plain arrays all convert to
+/// `[f32; 3]`.
+#[inline]
+pub(crate) fn vec3(v: impl Into<[f32; 3]>) -> Vec3 {
+    Vec3::from(v.into())
+}
+
 /// An axis-aligned bounding box, `min <= max` on every axis when valid.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
@@ -34,7 +42,8 @@ impl Aabb {
     /// `f32::min`/`max` would silently drop it and make another box. Use
     /// [`try_new`](Self::try_new) for the error right away.
     #[must_use]
-    pub fn new(a: Vec3, b: Vec3) -> Self {
+    pub fn new(a: impl Into<[f32; 3]>, b: impl Into<[f32; 3]>) -> Self {
+        let (a, b) = (vec3(a), vec3(b));
         let nan = a.is_nan_mask() | b.is_nan_mask();
         Self {
             min: Vec3::select(nan, Vec3::NAN, a.min(b)),
@@ -46,7 +55,7 @@ impl Aabb {
     ///
     /// # Errors
     /// [`ConfigError::InvalidBounds`] if a coordinate is NaN or infinite.
-    pub fn try_new(a: Vec3, b: Vec3) -> Result<Self, ConfigError> {
+    pub fn try_new(a: impl Into<[f32; 3]>, b: impl Into<[f32; 3]>) -> Result<Self, ConfigError> {
         let b = Self::new(a, b);
         if b.is_valid() {
             Ok(b)
@@ -55,16 +64,18 @@ impl Aabb {
         }
     }
 
-    /// The smallest box holding every point; `None` for an empty iterator.
-    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Option<Self> {
-        let mut points = points.into_iter();
+    /// The smallest box holding every point (e.g. a mesh's vertices, for the cache's scene
+    /// bounds); `None` for an empty iterator.
+    pub fn from_points<P: Into<[f32; 3]>>(points: impl IntoIterator<Item = P>) -> Option<Self> {
+        let mut points = points.into_iter().map(vec3);
         let first = points.next()?;
         Some(points.fold(Self::new(first, first), |b, p| b.including(p)))
     }
 
     /// A cube centred at `center` with half edge length `half_extent`.
     #[must_use]
-    pub fn cube(center: Vec3, half_extent: f32) -> Self {
+    pub fn cube(center: impl Into<[f32; 3]>, half_extent: f32) -> Self {
+        let center = vec3(center);
         Self {
             min: center - Vec3::splat(half_extent),
             max: center + Vec3::splat(half_extent),

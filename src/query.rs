@@ -3,6 +3,7 @@
 use glam::Vec3;
 
 use crate::error::QueryError;
+use crate::geometry::vec3;
 
 /// A shading point as a renderer describes it to the cache.
 ///
@@ -80,10 +81,10 @@ impl QueryPoint {
     /// direction. A zero, NaN or infinite normal becomes zero and is rejected by the cache
     /// ([`QueryError::DegenerateNormal`]).
     #[must_use]
-    pub fn new(position: Vec3, normal: Vec3) -> Self {
+    pub fn new(position: impl Into<[f32; 3]>, normal: impl Into<[f32; 3]>) -> Self {
         Self {
-            position,
-            normal: unit_normal(normal).unwrap_or(Vec3::ZERO),
+            position: vec3(position),
+            normal: unit_normal(vec3(normal)).unwrap_or(Vec3::ZERO),
             geometric_normal: None,
             projected_pixel_size: None,
             pixel: None,
@@ -95,8 +96,8 @@ impl QueryPoint {
     /// The same query with a geometric normal ([`CacheQuery::geometric_normal`]), turned to
     /// the side of the shading normal; a zero or non-finite one is ignored.
     #[must_use]
-    pub fn with_geometric_normal(mut self, geometric_normal: Vec3) -> Self {
-        self.geometric_normal = oriented_geometric_normal(geometric_normal, self.normal);
+    pub fn with_geometric_normal(mut self, geometric_normal: impl Into<[f32; 3]>) -> Self {
+        self.geometric_normal = oriented_geometric_normal(vec3(geometric_normal), self.normal);
         self
     }
 

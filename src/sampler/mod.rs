@@ -11,6 +11,7 @@ pub mod hessian;
 #[cfg(not(feature = "internals"))]
 #[allow(dead_code)]
 mod hessian;
+mod pool;
 mod stratified;
 
 pub use crate::estimate::{HemisphereEstimate, TangentHessian};
@@ -18,6 +19,7 @@ pub use crate::estimate::{HemisphereEstimate, TangentHessian};
 pub use crate::rng::Pcg32;
 
 pub use grid::{HemisphereCell, HemisphereGrid};
+pub use pool::SamplerPool;
 pub use stratified::{RayCaster, SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
 
 /// The seedable generator of the hemisphere jitter (also the first pass's pixel shuffles).

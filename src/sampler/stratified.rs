@@ -38,8 +38,10 @@ use glam::Vec3;
 use super::HemisphereSampler;
 use super::grid::{HemisphereGrid, check_cells};
 use super::hessian::occlusion_derivatives;
+use super::pool::SamplerPool;
 use crate::error::ConfigError;
 use crate::estimate::HemisphereEstimate;
+use crate::geometry::vec3;
 
 use crate::query::QueryPoint;
 use crate::rng::{Pcg32, mix64, point_seed};
@@ -81,9 +83,9 @@ pub struct SampleResult {
 impl SampleResult {
     /// A ray that hit the front of a surface at `distance`.
     #[must_use]
-    pub fn hit(distance: f32, radiance: Vec3) -> Self {
+    pub fn hit(distance: f32, radiance: impl Into<[f32; 3]>) -> Self {
         Self {
-            radiance,
+            radiance: vec3(radiance),
             distance,
             back_face: false,
         }
@@ -91,7 +93,7 @@ impl SampleResult {
 
     /// A ray that hit the back of a surface at `distance`.
     #[must_use]
-    pub fn hit_back_face(distance: f32, radiance: Vec3) -> Self {
+    pub fn hit_back_face(distance: f32, radiance: impl Into<[f32; 3]>) -> Self {
         Self {
             back_face: true,
             ..Self::hit(distance, radiance)
@@ -100,7 +102,7 @@ impl SampleResult {
 
     /// A ray that left the scene, seeing `radiance` (the environment).
     #[must_use]
-    pub fn escaped(radiance: Vec3) -> Self {
+    pub fn escaped(radiance: impl Into<[f32; 3]>) -> Self {
         Self::hit(f32::INFINITY, radiance)
     }
 }
@@ -244,6 +246,26 @@ impl<C: RayCaster> StratifiedSampler<C> {
             grid: HemisphereGrid::new(params.polar_cells, params.azimuthal_cells)?,
             params,
         })
+    }
+
+    /// A [`SamplerPool`] of these samplers, one per thread, each tracing with a clone of
+    /// `caster`: share it among the render threads and pass `&mut &pool` to
+    /// [`get_or_insert_with`](crate::IrradianceCache::get_or_insert_with).
+    ///
+    /// # Errors
+    /// [`ConfigError::InvalidSampler`] for parameters [`StratifiedParams::validate`] refuses
+    /// (checked once here, so building a thread's sampler later cannot fail).
+    pub fn per_thread(
+        caster: C,
+        params: StratifiedParams,
+    ) -> Result<SamplerPool<Self, impl Fn() -> Self>, ConfigError>
+    where
+        C: Clone,
+    {
+        Self::new(caster.clone(), params)?;
+        Ok(SamplerPool::new(move || {
+            Self::new(caster.clone(), params).expect("parameters validated by per_thread")
+        }))
     }
 
     /// The parameters.
