@@ -1,100 +1,101 @@
-//! The smallest complete integration: an analytic scene (a ground plane and a sphere under a
-//! white sky), a pinhole camera, and the cache answering the indirect irradiance.
+//! The smallest complete integration, threads included: an analytic scene (a ground plane and
+//! a sphere under a white sky), a pinhole camera, and the cache answering the indirect
+//! irradiance, two passes rendered by four threads.
 //!
 //! `cargo run --release --example minimal` prints the cache statistics and a small ASCII
-//! rendering of the ground's irradiance (the sphere's contact shadow).
+//! rendering of the ground's irradiance (the sphere's contact shadow). Everything below
+//! "The integration" is the cache's glue (≤ 60 lines); above it is the tracer's own scene.
 
 use std::f32::consts::PI;
 
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::{
-    Aabb, CacheMode, IrradianceCache, QueryPoint, RayCaster, SampleRay, SampleResult,
-    StratifiedParams, StratifiedSampler,
-};
 
-/// A unit sphere resting on the plane z = 0.
-const SPHERE_CENTER: Vec3 = Vec3::new(0.0, 0.0, 1.0);
+/// A unit sphere resting on the plane z = 0: distance to the closest hit and its normal.
+fn intersect(origin: Vec3, direction: Vec3) -> Option<(f32, Vec3)> {
+    let mut best: Option<(f32, Vec3)> = None;
+    if direction.z < 0.0 && -origin.z / direction.z > 1e-4 {
+        best = Some((-origin.z / direction.z, Vec3::Z));
+    }
+    let oc = origin - Vec3::Z;
+    let (b, c) = (oc.dot(direction), oc.length_squared() - 1.0);
+    let t = -b - (b * b - c).max(0.0).sqrt();
+    if b * b > c && t > 1e-4 && best.is_none_or(|(tb, _)| t < tb) {
+        best = Some((t, (origin + direction * t - Vec3::Z).normalize()));
+    }
+    best
+}
 
-/// The renderer's scene: closest hit against the plane and the sphere.
-struct Scene;
+/// The camera ray of pixel (x, y) of a `w` × `h` image, from above the ground looking down.
+fn camera_ray(x: u32, y: u32, w: u32, h: u32) -> (Vec3, Vec3) {
+    let eye = Vec3::new(0.0, -6.0, 5.0);
+    let forward = (Vec3::new(0.0, 0.0, 0.5) - eye).normalize();
+    let right = forward.cross(Vec3::Z).normalize();
+    let (u, v) = (
+        (x as f32 + 0.5) / w as f32 - 0.5,
+        (y as f32 + 0.5) / h as f32 - 0.5,
+    );
+    let dir = forward + right * (0.9 * u) - right.cross(forward) * (0.45 * v);
+    (eye, dir.normalize())
+}
 
-impl Scene {
-    /// Distance to the closest hit and the normal there, if any.
-    fn intersect(&self, origin: Vec3, direction: Vec3) -> Option<(f32, Vec3)> {
-        let mut best: Option<(f32, Vec3)> = None;
-        if direction.z < 0.0 {
-            let t = -origin.z / direction.z;
-            if t > 1e-4 {
-                best = Some((t, Vec3::Z));
-            }
-        }
-        let oc = origin - SPHERE_CENTER;
-        let b = oc.dot(direction);
-        let disc = b * b - (oc.length_squared() - 1.0);
-        if disc > 0.0 {
-            let t = -b - disc.sqrt();
-            if t > 1e-4 && best.is_none_or(|(tb, _)| t < tb) {
-                best = Some((t, (origin + direction * t - SPHERE_CENTER).normalize()));
-            }
-        }
-        best
+/// The irradiance of each pixel relative to the open sky, as ASCII art.
+fn print_ascii(image: &[f32], width: usize) {
+    let ramp = b" .:-=+*#%@";
+    for row in image.chunks(width) {
+        let line = row
+            .iter()
+            .map(|&f| ramp[((f * 9.99) as usize).min(9)] as char);
+        println!("{}", line.collect::<String>());
     }
 }
 
-/// The glue: the cache's hemisphere sampler asks the renderer to trace a ray.
-/// Here every surface is black (albedo 0) and the sky white, so E is the sky's visibility.
-impl RayCaster for Scene {
-    fn trace(&self, ray: &SampleRay) -> SampleResult {
-        let origin = ray.origin + ray.geometric_normal * 1e-4;
-        match self.intersect(origin, ray.direction) {
-            Some((t, _)) => SampleResult::hit(t, Vec3::ZERO),
-            None => SampleResult::escaped(Vec3::ONE),
-        }
-    }
-}
+// ---- The integration ----------------------------------------------------------------------
+use irradiance_cache::{Aabb, CacheMode, IrradianceCache, QueryPoint, SampleRay, SampleResult};
+use irradiance_cache::{StratifiedParams, StratifiedSampler};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let scene = Scene;
-    let bounds = Aabb::new(Vec3::new(-4.0, -4.0, 0.0), Vec3::new(4.0, 4.0, 2.0));
+    // Hemisphere rays: every surface black, the sky white, so E is the sky's visibility.
+    // Start off the surface along the geometric normal; report every hit.
+    let caster = |ray: &SampleRay| {
+        let start = ray.origin + ray.geometric_normal * 1e-4;
+        match intersect(start, ray.direction) {
+            Some((t, _)) => SampleResult::hit(t, [0.0; 3]),
+            None => SampleResult::escaped([1.0; 3]),
+        }
+    };
+    let bounds = Aabb::new([-4.0, -4.0, 0.0], [4.0, 4.0, 2.0]);
     let cache = IrradianceCache::builder(bounds).accuracy(0.25).build()?;
-    let caster = |ray: &SampleRay| scene.trace(ray);
-    let mut sampler = StratifiedSampler::new(caster, StratifiedParams::default())?;
-
-    // A camera above the ground looking down; 48 × 24 "pixels".
-    let (width, height) = (48u32, 24u32);
-    let eye = Vec3::new(0.0, -6.0, 5.0);
-    let pixel_angle = 0.9 / width as f32;
+    // One sampler per thread, built on its first miss.
+    let samplers = StratifiedSampler::per_thread(caster, StratifiedParams::default())?;
+    let (width, height, threads) = (48u32, 24u32, 4u32);
+    let pixel_angle = 0.9 / width as f32; // radians per pixel
     let mut image = vec![0.0f32; (width * height) as usize];
     for pass in [CacheMode::Fill, CacheMode::ReadOnly] {
         cache.set_mode(pass);
-        for y in 0..height {
-            for x in 0..width {
-                let u = (x as f32 + 0.5) / width as f32 - 0.5;
-                let v = (y as f32 + 0.5) / height as f32 - 0.5;
-                let forward = (Vec3::new(0.0, 0.0, 0.5) - eye).normalize();
-                let right = forward.cross(Vec3::Z).normalize();
-                let up = right.cross(forward);
-                let direction = (forward + right * (0.9 * u) - up * (0.45 * v)).normalize();
-                let Some((t, normal)) = scene.intersect(eye, direction) else {
-                    continue;
-                };
-                // The query: position, normal, and the pixel's footprint at the hit.
-                let query = QueryPoint::new(eye + direction * t, normal)
-                    .with_pixel_size(t * pixel_angle / normal.dot(-direction).max(0.1))
-                    .with_pixel([x, y]);
-                let e = cache.get_or_insert_with(&query, &mut sampler)?.irradiance();
-                image[(y * width + x) as usize] = e.x / PI;
+        let band = (width * height / threads) as usize;
+        std::thread::scope(|s| {
+            for (k, pixels) in image.chunks_mut(band).enumerate() {
+                let (cache, samplers) = (&cache, &samplers);
+                s.spawn(move || {
+                    for (i, pixel) in pixels.iter_mut().enumerate() {
+                        let i = (k * band + i) as u32;
+                        let (x, y) = (i % width, i / width);
+                        let (eye, dir) = camera_ray(x, y, width, height);
+                        let Some((t, normal)) = intersect(eye, dir) else {
+                            continue;
+                        };
+                        // Pixel footprint: world distance × pixel angle / cos(view angle).
+                        let query = QueryPoint::new(eye + dir * t, normal)
+                            .with_pixel_size(t * pixel_angle / normal.dot(-dir).max(0.1))
+                            .with_pixel([x, y]);
+                        let e = cache.get_or_insert_with(&query, &mut &*samplers);
+                        *pixel = e.map_or(0.0, |e| e.irradiance().x / PI);
+                    }
+                });
             }
-        }
+        });
     }
-    let ramp = b" .:-=+*#%@";
-    for row in image.chunks(width as usize) {
-        let line: String = row
-            .iter()
-            .map(|&f| ramp[((f * 9.99) as usize).min(9)] as char)
-            .collect();
-        println!("{line}");
-    }
+    print_ascii(&image, width as usize);
     println!("{:?}", cache.stats());
     Ok(())
 }

@@ -106,7 +106,10 @@ impl QueryPoint {
         self.geometric_normal.unwrap_or(self.normal)
     }
 
-    /// The same query with a projected pixel size.
+    /// The same query with a projected pixel size: the world-space width of one pixel's
+    /// footprint at the point, `distance · pixel_angle / max(cos θ_view, 0.1)` for a pinhole
+    /// camera, with `distance` the world distance from the eye (`t · ‖d‖` for an
+    /// unnormalised camera ray direction d); see docs/integration.md, "Conventions".
     #[must_use]
     pub fn with_pixel_size(mut self, size: f32) -> Self {
         self.projected_pixel_size = Some(size);
@@ -269,12 +272,9 @@ impl QueryReuse {
     /// The remembered irradiance if `point` may reuse it.
     pub fn get(&self, point: &QueryPoint) -> Option<Vec3> {
         let (last, irradiance) = self.last.as_ref()?;
-        let pixel_size = point.projected_pixel_size?;
         let same_pixel = point.pixel.is_some() && point.pixel == last.pixel;
-        let same_shader = point.shader_id.is_some() && point.shader_id == last.shader_id;
-        let close = point.position.distance_squared(last.position) < pixel_size * pixel_size;
-        let aligned = point.normal.dot(last.normal) > Self::MIN_NORMAL_COSINE;
-        (same_pixel && same_shader && close && aligned).then_some(*irradiance)
+        (same_pixel && may_reuse(point, last.position, last.normal, last.shader_id))
+            .then_some(*irradiance)
     }
 
     /// Remembers `irradiance` as the answer at `point`.
@@ -312,6 +312,171 @@ impl QueryReuse {
     /// Forgets the remembered answer (e.g. at the end of a pixel).
     pub fn clear(&mut self) {
         self.last = None;
+    }
+}
+
+/// The class's reuse rule apart from "same pixel": same shader, ‖P − P_last‖ < pixel size,
+/// N · N_last > [`QueryReuse::MIN_NORMAL_COSINE`].
+fn may_reuse(point: &QueryPoint, position: Vec3, normal: Vec3, shader_id: Option<u32>) -> bool {
+    let Some(pixel_size) = point.projected_pixel_size else {
+        return false;
+    };
+    let same_shader = point.shader_id.is_some() && point.shader_id == shader_id;
+    let close = point.position.distance_squared(position) < pixel_size * pixel_size;
+    let aligned = point.normal.dot(normal) > QueryReuse::MIN_NORMAL_COSINE;
+    same_shader && close && aligned
+}
+
+/// Last-query reuse for tracers that render whole-image passes (every pixel's first sample,
+/// then every pixel's second, …): one [`QueryReuse`]-style slot per pixel, so a pixel's later
+/// samples reuse its earlier answer however many other pixels were shaded in between. Same
+/// rule as [`QueryReuse`]; queries without a pixel inside the image are computed.
+///
+/// A slot takes 44 bytes (about 90 MB at 1920 × 1080). For parallel passes, split the slots
+/// by rows with [`rows_mut`](Self::rows_mut).
+///
+/// ```
+/// use irradiance_cache::query::ImageReuse;
+/// use irradiance_cache::{QueryPoint, glam::Vec3};
+///
+/// let mut reuse = ImageReuse::new(640, 480);
+/// let sample = |dx: f32| {
+///     QueryPoint::new(Vec3::new(dx, 0.0, 0.0), Vec3::Z)
+///         .with_pixel([10, 20])
+///         .with_shader_id(3)
+///         .with_pixel_size(0.01)
+/// };
+/// // Pass 1 computes; pass 2, at a point 0.002 away in the same pixel, reuses.
+/// let e1 = reuse.get_or_compute(&sample(0.0), || Ok::<_, ()>(Vec3::ONE)).unwrap();
+/// let e2 = reuse.get_or_compute(&sample(0.002), || Ok::<_, ()>(Vec3::ZERO)).unwrap();
+/// assert_eq!((e1, e2), (Vec3::ONE, Vec3::ONE));
+/// assert_eq!((reuse.computed(), reuse.reused()), (1, 1));
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct ImageReuse {
+    width: u32,
+    slots: Vec<ReuseSlot>,
+    reused: u64,
+    computed: u64,
+}
+
+/// One pixel's remembered answer (`shader_id` `None`: empty).
+#[derive(Clone, Copy, Debug, Default)]
+struct ReuseSlot {
+    position: Vec3,
+    normal: Vec3,
+    shader_id: Option<u32>,
+    irradiance: Vec3,
+}
+
+impl ReuseSlot {
+    /// The remembered irradiance if `point` may reuse it (the caller checked the pixel).
+    fn get(&self, point: &QueryPoint) -> Option<Vec3> {
+        may_reuse(point, self.position, self.normal, self.shader_id).then_some(self.irradiance)
+    }
+}
+
+impl ImageReuse {
+    /// Empty slots for a `width` × `height` image.
+    #[must_use]
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            slots: vec![ReuseSlot::default(); width as usize * height as usize],
+            reused: 0,
+            computed: 0,
+        }
+    }
+
+    fn slot(&mut self, point: &QueryPoint) -> Option<&mut ReuseSlot> {
+        let [x, y] = point.pixel?;
+        if x >= self.width {
+            return None;
+        }
+        let i = y as usize * self.width as usize + x as usize;
+        self.slots.get_mut(i)
+    }
+
+    /// The pixel's remembered answer if `point` may reuse it, otherwise `compute()`
+    /// (remembered for the pixel's next sample).
+    pub fn get_or_compute<E>(
+        &mut self,
+        point: &QueryPoint,
+        compute: impl FnOnce() -> Result<Vec3, E>,
+    ) -> Result<Vec3, E> {
+        let Some(slot) = self.slot(point) else {
+            self.computed += 1;
+            return compute();
+        };
+        if let Some(e) = slot.get(point) {
+            self.reused += 1;
+            return Ok(e);
+        }
+        let e = compute()?;
+        *slot = ReuseSlot {
+            position: point.position,
+            normal: point.normal,
+            shader_id: point.shader_id,
+            irradiance: e,
+        };
+        self.computed += 1;
+        Ok(e)
+    }
+
+    /// The slots, row by row (`width` slots each), to hand rows to parallel workers; use
+    /// [`ReuseRow::get_or_compute`] on each.
+    pub fn rows_mut(&mut self) -> impl Iterator<Item = ReuseRow<'_>> {
+        let width = self.width.max(1) as usize;
+        self.slots.chunks_mut(width).map(|slots| ReuseRow { slots })
+    }
+
+    /// Queries answered from a remembered value (through [`get_or_compute`](Self::get_or_compute)).
+    pub fn reused(&self) -> u64 {
+        self.reused
+    }
+
+    /// Queries that had to be computed (through [`get_or_compute`](Self::get_or_compute)).
+    pub fn computed(&self) -> u64 {
+        self.computed
+    }
+
+    /// Forgets every remembered answer (e.g. when the camera moves).
+    pub fn clear(&mut self) {
+        self.slots.fill(ReuseSlot::default());
+    }
+}
+
+/// One image row of an [`ImageReuse`], for a worker of a parallel pass.
+#[derive(Debug)]
+pub struct ReuseRow<'a> {
+    slots: &'a mut [ReuseSlot],
+}
+
+impl ReuseRow<'_> {
+    /// As [`ImageReuse::get_or_compute`], for the pixels of this row (the query's `y` is not
+    /// checked; its `x` indexes the row).
+    pub fn get_or_compute<E>(
+        &mut self,
+        point: &QueryPoint,
+        compute: impl FnOnce() -> Result<Vec3, E>,
+    ) -> Result<Vec3, E> {
+        let slot = point
+            .pixel
+            .and_then(|[x, _]| self.slots.get_mut(x as usize));
+        let Some(slot) = slot else {
+            return compute();
+        };
+        if let Some(e) = slot.get(point) {
+            return Ok(e);
+        }
+        let e = compute()?;
+        *slot = ReuseSlot {
+            position: point.position,
+            normal: point.normal,
+            shader_id: point.shader_id,
+            irradiance: e,
+        };
+        Ok(e)
     }
 }
 
