@@ -10,7 +10,7 @@
 //! * [`load_into`] — a file's records into a cache, refused if the file is stale;
 //! * [`read_file`] / [`read_from`] / [`read_header`] — a file as a [`CacheFile`];
 //! * [`merge`] — many machines' files into one, deterministically;
-//! * [`replace_atomically`] — the temporary-file-and-rename primitive [`save`] uses.
+//! * `replace_atomically` — the temporary-file-and-rename primitive [`save`] uses.
 //!
 //! ```
 //! use irradiance_cache::persist::{self, PersistError, UserFingerprint};
@@ -61,7 +61,10 @@ use crate::index::RecordIndex;
 use crate::record::Record;
 use crate::weight::WeightFunction;
 
+#[cfg(feature = "internals")]
 pub use atomic::replace_atomically;
+#[cfg(not(feature = "internals"))]
+use atomic::replace_atomically;
 #[cfg(feature = "internals")]
 pub use checksum::crc32c;
 pub use error::PersistError;
@@ -124,7 +127,7 @@ impl CacheFile {
         stream::write_file(&self.fingerprint, &self.records, out)
     }
 
-    /// Saves the file at `path` atomically ([`replace_atomically`]): an interrupted save
+    /// Saves the file at `path` atomically (`replace_atomically`): an interrupted save
     /// leaves the previous file intact.
     ///
     /// # Errors
