@@ -20,6 +20,24 @@ impl RecordId {
 /// Entry `c` is the gradient of channel `c` of the irradiance.
 pub type Gradient = [Vec3; 3];
 
+/// min(1, R/R'): the factor step 4 of the pipeline scales the translational gradient by.
+#[must_use]
+pub fn gradient_scale(radius_unclamped: f32, radius: f32) -> f32 {
+    if radius_unclamped >= radius {
+        1.0
+    } else {
+        radius_unclamped / radius
+    }
+}
+
+/// R' = max(min(R, Rmax), Rmin): step 3 of the pipeline, for a new record and for every
+/// re-clamp ([`Record::reclamp`]).
+#[inline]
+#[must_use]
+pub fn clamp_radius(radius_unclamped: f32, radius_min: f32, radius_max: f32) -> f32 {
+    radius_unclamped.clamp(radius_min, radius_max)
+}
+
 /// One irradiance record (Ward et al. 1988) with the spacing state of Křivánek et al. 2008.
 ///
 /// The validity region is a sphere of radius `a · radius` around `position` (`a` the cache's
@@ -34,7 +52,7 @@ pub type Gradient = [Vec3; 3];
 /// * `radius` — R' = max(min(R, Rmax), Rmin), the radius the weights use.
 ///
 /// Keeping all four lets neighbor clamping shrink R later and redo the clamp
-/// (`crate::spacing::reclamp`); clamping always operates on R, never on R'.
+/// ([`Record::reclamp`]); clamping always operates on R, never on R'.
 ///
 /// # Anisotropic validity
 /// Hessian-based error control (Schwarzhaupt et al. 2012, [`crate::spacing::ErrorControl`])
@@ -129,6 +147,34 @@ impl Record {
             }
         }
         Ok(())
+    }
+
+    /// Shrinks the unclamped radius R to `radius_unclamped` (if smaller) and redoes steps
+    /// 3–4 from the stored Rmin/Rmax: R' = max(min(R, Rmax), Rmin) ([`clamp_radius`]), and
+    /// with `gradient_scaling` the translational gradient rescaled to min(1, R/R') of its
+    /// sampled value ([`gradient_scale`]). Returns whether R shrank. Neighbor clamping and
+    /// merging cache files call it; clamping always operates on R, never on R'.
+    pub fn reclamp(&mut self, radius_unclamped: f32, gradient_scaling: bool) -> bool {
+        // `!(a < b)` also refuses NaN.
+        if !(radius_unclamped < self.radius_unclamped) {
+            return false;
+        }
+        let old_scale = gradient_scale(self.radius_unclamped, self.radius);
+        self.radius_unclamped = radius_unclamped.max(0.0);
+        self.radius = clamp_radius(self.radius_unclamped, self.radius_min, self.radius_max);
+        if gradient_scaling {
+            let new_scale = gradient_scale(self.radius_unclamped, self.radius);
+            // The scale only ever shrinks; from a zero scale the gradient is already zero.
+            let ratio = if old_scale > 0.0 {
+                new_scale / old_scale
+            } else {
+                0.0
+            };
+            if ratio < 1.0 {
+                self.translational_gradient = self.translational_gradient.map(|g| g * ratio);
+            }
+        }
+        true
     }
 
     /// The support radius a·R' at accuracy a: the sphere around [`position`](Self::position)

@@ -26,7 +26,7 @@ use glam::{DVec3, Vec3};
 use crate::error::{ConfigError, EstimateError};
 use crate::estimate::{HemisphereEstimate, TangentHessian};
 use crate::query::QueryPoint;
-use crate::record::{Anisotropy, Gradient, Record};
+use crate::record::{Anisotropy, Gradient, Record, clamp_radius};
 
 /// Which ray length sets the radius R.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -218,14 +218,7 @@ fn radius_limit(irradiance: Vec3, gradient: &Gradient, rate: impl Fn(DVec3) -> f
     limit as f32
 }
 
-/// min(1, R/R'): the factor step 4 scales the translational gradient by.
-pub fn gradient_scale(radius_unclamped: f32, radius: f32) -> f32 {
-    if radius_unclamped >= radius {
-        1.0
-    } else {
-        radius_unclamped / radius
-    }
-}
+pub use crate::record::gradient_scale;
 
 /// Builds a new record from a hemisphere estimate with steps 1–4 of the pipeline (neighbor
 /// clamping is the store's job, it needs the other records).
@@ -303,7 +296,7 @@ pub fn prepare_record(
     let (radius_min, radius_max) = config
         .limits
         .radius_range(point.projected_pixel_size, scene_size);
-    let radius = radius_unclamped.clamp(radius_min, radius_max);
+    let radius = clamp_radius(radius_unclamped, radius_min, radius_max);
 
     // Step 4.
     if config.gradient_scaling {
@@ -428,31 +421,9 @@ fn cap_gradient_over_ellipse(
 }
 
 /// Shrinks a record's unclamped radius R to `radius_unclamped` (if smaller) and redoes steps
-/// 3–4 from its stored Rmin/Rmax: R' = max(min(R, Rmax), Rmin), and the translational
-/// gradient rescaled to min(1, R/R') of its sampled value. Returns whether R shrank.
+/// 3–4 from its stored Rmin/Rmax ([`Record::reclamp`]). Returns whether R shrank.
 pub fn reclamp(record: &mut Record, radius_unclamped: f32, gradient_scaling: bool) -> bool {
-    // `!(a < b)` also refuses NaN.
-    if !(radius_unclamped < record.radius_unclamped) {
-        return false;
-    }
-    let old_scale = gradient_scale(record.radius_unclamped, record.radius);
-    record.radius_unclamped = radius_unclamped.max(0.0);
-    record.radius = record
-        .radius_unclamped
-        .clamp(record.radius_min, record.radius_max);
-    if gradient_scaling {
-        let new_scale = gradient_scale(record.radius_unclamped, record.radius);
-        // The scale only ever shrinks; from a zero scale the gradient is already zero.
-        let ratio = if old_scale > 0.0 {
-            new_scale / old_scale
-        } else {
-            0.0
-        };
-        if ratio < 1.0 {
-            record.translational_gradient = record.translational_gradient.map(|g| g * ratio);
-        }
-    }
-    true
+    record.reclamp(radius_unclamped, gradient_scaling)
 }
 
 #[cfg(test)]
