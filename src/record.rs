@@ -22,7 +22,7 @@ pub type Gradient = [Vec3; 3];
 
 /// min(1, R/R'): the factor step 4 of the pipeline scales the translational gradient by.
 #[must_use]
-pub fn gradient_scale(radius_unclamped: f32, radius: f32) -> f32 {
+pub(crate) fn gradient_scale(radius_unclamped: f32, radius: f32) -> f32 {
     if radius_unclamped >= radius {
         1.0
     } else {
@@ -34,7 +34,7 @@ pub fn gradient_scale(radius_unclamped: f32, radius: f32) -> f32 {
 /// re-clamp ([`Record::reclamp`]).
 #[inline]
 #[must_use]
-pub fn clamp_radius(radius_unclamped: f32, radius_min: f32, radius_max: f32) -> f32 {
+pub(crate) fn clamp_radius(radius_unclamped: f32, radius_min: f32, radius_max: f32) -> f32 {
     radius_unclamped.clamp(radius_min, radius_max)
 }
 
@@ -150,9 +150,9 @@ impl Record {
     }
 
     /// Shrinks the unclamped radius R to `radius_unclamped` (if smaller) and redoes steps
-    /// 3–4 from the stored Rmin/Rmax: R' = max(min(R, Rmax), Rmin) ([`clamp_radius`]), and
+    /// 3–4 from the stored Rmin/Rmax: R' = max(min(R, Rmax), Rmin) (`clamp_radius`), and
     /// with `gradient_scaling` the translational gradient rescaled to min(1, R/R') of its
-    /// sampled value ([`gradient_scale`]). Returns whether R shrank. Neighbor clamping and
+    /// sampled value (`gradient_scale`). Returns whether R shrank. Neighbor clamping and
     /// merging cache files call it; clamping always operates on R, never on R'.
     pub fn reclamp(&mut self, radius_unclamped: f32, gradient_scaling: bool) -> bool {
         // `!(a < b)` also refuses NaN.

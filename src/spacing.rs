@@ -218,7 +218,7 @@ fn radius_limit(irradiance: Vec3, gradient: &Gradient, rate: impl Fn(DVec3) -> f
     limit as f32
 }
 
-pub use crate::record::gradient_scale;
+use crate::record::gradient_scale;
 
 /// Builds a new record from a hemisphere estimate with steps 1–4 of the pipeline (neighbor
 /// clamping is the store's job, it needs the other records).
