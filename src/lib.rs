@@ -64,7 +64,7 @@
 //! it into yours. [`sampler::SamplerPool`] gives each render thread its own sampler.
 //!
 //! ```
-//! use irradiance_cache::{Aabb, IrradianceCache, QueryPoint, RayCaster, SampleRay};
+//! use irradiance_cache::{Aabb, CacheQuery, IrradianceCache, RayCaster, SampleRay};
 //! use irradiance_cache::{SampleResult, StratifiedParams, StratifiedSampler};
 //!
 //! // The tracer's own vector type (think `glam` 0.32's `Vec3` or nalgebra's `Vector3`).
@@ -91,6 +91,14 @@
 //!     }
 //! }
 //!
+//! // Its hit record, described to the cache (or fill a `QueryPoint::new(p, n)` instead).
+//! struct Hit { p: V3, n: V3, pixel_size: f32 }
+//! impl CacheQuery for Hit {
+//!     fn position(&self) -> [f32; 3] { self.p.into() }
+//!     fn normal(&self) -> [f32; 3] { self.n.into() }
+//!     fn projected_pixel_size(&self) -> Option<f32> { Some(self.pixel_size) }
+//! }
+//!
 //! let scene = Scene { wall: V3 { x: 0.2, y: 0.2, z: 0.2 }, sky: V3 { x: 1.0, y: 1.0, z: 1.0 } };
 //! let bounds = Aabb::from_points([V3 { x: -1.0, y: -1.0, z: 0.0 }, V3 { x: 1.0, y: 1.0, z: 1.0 }])
 //!     .expect("two points");
@@ -102,8 +110,8 @@
 //!         let (cache, samplers) = (&cache, &samplers);
 //!         s.spawn(move || {
 //!             let p = V3 { x: -0.5 + 0.01 * t as f32, y: 0.0, z: 0.0 };
-//!             let query = QueryPoint::new(p, up).with_pixel_size(0.01);
-//!             let e = cache.get_or_insert_with(&query, &mut &*samplers).unwrap();
+//!             let hit = Hit { p, n: up, pixel_size: 0.01 };
+//!             let e = cache.get_or_insert_with(&hit, &mut &*samplers).unwrap();
 //!             let e = V3::from(e.irradiance().to_array());
 //!             // Part sky (π), part wall (0.2 π).
 //!             assert!(e.x > 0.2 * std::f32::consts::PI && e.x < std::f32::consts::PI);

@@ -15,12 +15,13 @@ use crate::geometry::vec3;
 ///   supersampling;
 /// * [`time`](Self::time) lets a reprojection hook map a moving hit back to the cache's frame.
 pub trait CacheQuery {
-    /// World-space position of the shading point.
-    fn position(&self) -> Vec3;
+    /// World-space position of the shading point (`[f32; 3]`, so that any math library's
+    /// vector converts with `.into()`).
+    fn position(&self) -> [f32; 3];
     /// Surface normal (need not be unit length; the cache normalises it). Use the shading
     /// normal (interpolated vertex normals, bump mapping) facing the incoming ray: records
     /// sample the hemisphere around it and the weights compare it.
-    fn normal(&self) -> Vec3;
+    fn normal(&self) -> [f32; 3];
     /// The geometric (true face) normal, if it differs from [`normal`](Self::normal), on
     /// either side (the cache orients it to the shading normal).
     ///
@@ -29,7 +30,7 @@ pub trait CacheQuery {
     /// reflection into the surface) and are not traced, and rays start off the geometric
     /// plane ([`SampleRay::geometric_normal`](crate::SampleRay::geometric_normal)). Without
     /// it, the two normals are taken to be equal.
-    fn geometric_normal(&self) -> Option<Vec3> {
+    fn geometric_normal(&self) -> Option<[f32; 3]> {
         None
     }
     /// World-space size of one pixel's footprint at this point, if known
@@ -151,17 +152,17 @@ impl QueryPoint {
     /// is not positive and finite, and a time that is not finite, are dropped (treated as
     /// unknown).
     pub fn from_query<Q: CacheQuery + ?Sized>(query: &Q) -> Result<Self, QueryError> {
-        let position = query.position();
+        let position = vec3(query.position());
         if !position.is_finite() {
             return Err(QueryError::NonFinitePosition);
         }
-        let normal = unit_normal(query.normal()).ok_or(QueryError::DegenerateNormal)?;
+        let normal = unit_normal(vec3(query.normal())).ok_or(QueryError::DegenerateNormal)?;
         Ok(Self {
             position,
             normal,
             geometric_normal: query
                 .geometric_normal()
-                .and_then(|g| oriented_geometric_normal(g, normal)),
+                .and_then(|g| oriented_geometric_normal(vec3(g), normal)),
             projected_pixel_size: query
                 .projected_pixel_size()
                 .filter(|s| s.is_finite() && *s > 0.0),
@@ -197,14 +198,14 @@ fn oriented_geometric_normal(geometric: Vec3, shading: Vec3) -> Option<Vec3> {
 }
 
 impl CacheQuery for QueryPoint {
-    fn position(&self) -> Vec3 {
-        self.position
+    fn position(&self) -> [f32; 3] {
+        self.position.into()
     }
-    fn normal(&self) -> Vec3 {
-        self.normal
+    fn normal(&self) -> [f32; 3] {
+        self.normal.into()
     }
-    fn geometric_normal(&self) -> Option<Vec3> {
-        self.geometric_normal
+    fn geometric_normal(&self) -> Option<[f32; 3]> {
+        self.geometric_normal.map(Into::into)
     }
     fn projected_pixel_size(&self) -> Option<f32> {
         self.projected_pixel_size
