@@ -12,6 +12,10 @@
 //! * [`merge`] — many machines' files into one, deterministically;
 //! * `replace_atomically` — the temporary-file-and-rename primitive [`save`] uses.
 //!
+//! The free functions are the one way to save and load a cache; a [`CacheFile`] is the file
+//! in memory, for merging or inspecting records ([`save`] is
+//! `CacheFile::snapshot(cache, user).save(path)`, nothing more).
+//!
 //! ```
 //! use irradiance_cache::persist::{self, PersistError, UserFingerprint};
 //! use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint, glam::Vec3};
