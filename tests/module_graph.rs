@@ -1,4 +1,4 @@
-//! The library's modules import each other without circles.
+//! The library's modules import each other without circles, and the crate root stays small.
 //!
 //! Reads every file under `src/`, takes each `crate::…` and `super::…` path outside comments
 //! and `#[cfg(test)]` code, resolves it to the deepest module file it names, and asserts the
@@ -193,4 +193,37 @@ fn a_circle_is_found() {
     assert!(b.contains(&vec!["a".to_owned()]));
     let none = references(&vec!["a".to_owned()], "/// [`crate::b`]", &modules);
     assert!(none.is_empty());
+}
+
+/// The crate root exports at most 25 names (besides `glam` and the public modules): the
+/// surface a tracer needs. Everything else lives in a module or behind `internals`.
+#[test]
+fn the_crate_root_exports_at_most_25_names() {
+    let lib = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs"))
+        .expect("src/lib.rs");
+    let mut names = BTreeSet::new();
+    let mut in_use = false;
+    for line in lib.lines() {
+        let line = line.trim();
+        if line.starts_with("pub use ") {
+            in_use = true;
+        }
+        if in_use {
+            let code = line.trim_start_matches("pub use ");
+            for word in code.split(|c: char| !(c.is_alphanumeric() || c == '_')) {
+                if word.starts_with(|c: char| c.is_ascii_uppercase()) {
+                    names.insert(word.to_owned());
+                }
+            }
+        }
+        if line.ends_with(';') {
+            in_use = false;
+        }
+    }
+    assert!(
+        names.len() <= 25,
+        "{} names at the crate root: {names:?}",
+        names.len()
+    );
+    assert!(names.contains("IrradianceCache") && names.contains("StratifiedSampler"));
 }
