@@ -1,9 +1,8 @@
 //! Small geometric helpers: an axis-aligned box, the support test and a tangent frame.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::error::ConfigError;
-use crate::index::squared_norm;
 
 /// Whether `p` lies strictly inside the sphere (`center`, `radius`): ‖p − c‖² < r², with the
 /// differences, squares and the sum (x, y, z in this order) in `f64`.
@@ -16,6 +15,14 @@ use crate::index::squared_norm;
 pub fn in_support(center: Vec3, radius: f32, p: Vec3) -> bool {
     let r = f64::from(radius);
     squared_norm(p.as_dvec3() - center.as_dvec3()) < r * r
+}
+
+/// Any 3-vector of the tracer's own math library as a [`Vec3`]: glam (every version),
+/// nalgebra, cgmath and ultraviolet vectors, `mint` types and plain arrays all convert to
+/// `[f32; 3]`.
+#[inline]
+pub(crate) fn vec3(v: impl Into<[f32; 3]>) -> Vec3 {
+    Vec3::from(v.into())
 }
 
 /// An axis-aligned bounding box, `min <= max` on every axis when valid.
@@ -34,7 +41,9 @@ impl Aabb {
     /// not [valid](Self::is_valid) and the cache refuses it ([`ConfigError::InvalidBounds`]);
     /// `f32::min`/`max` would silently drop it and make another box. Use
     /// [`try_new`](Self::try_new) for the error right away.
-    pub fn new(a: Vec3, b: Vec3) -> Self {
+    #[must_use]
+    pub fn new(a: impl Into<[f32; 3]>, b: impl Into<[f32; 3]>) -> Self {
+        let (a, b) = (vec3(a), vec3(b));
         let nan = a.is_nan_mask() | b.is_nan_mask();
         Self {
             min: Vec3::select(nan, Vec3::NAN, a.min(b)),
@@ -46,7 +55,7 @@ impl Aabb {
     ///
     /// # Errors
     /// [`ConfigError::InvalidBounds`] if a coordinate is NaN or infinite.
-    pub fn try_new(a: Vec3, b: Vec3) -> Result<Self, ConfigError> {
+    pub fn try_new(a: impl Into<[f32; 3]>, b: impl Into<[f32; 3]>) -> Result<Self, ConfigError> {
         let b = Self::new(a, b);
         if b.is_valid() {
             Ok(b)
@@ -55,15 +64,18 @@ impl Aabb {
         }
     }
 
-    /// The smallest box holding every point; `None` for an empty iterator.
-    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Option<Self> {
-        let mut points = points.into_iter();
+    /// The smallest box holding every point (e.g. a mesh's vertices, for the cache's scene
+    /// bounds); `None` for an empty iterator.
+    pub fn from_points<P: Into<[f32; 3]>>(points: impl IntoIterator<Item = P>) -> Option<Self> {
+        let mut points = points.into_iter().map(vec3);
         let first = points.next()?;
         Some(points.fold(Self::new(first, first), |b, p| b.including(p)))
     }
 
     /// A cube centred at `center` with half edge length `half_extent`.
-    pub fn cube(center: Vec3, half_extent: f32) -> Self {
+    #[must_use]
+    pub fn cube(center: impl Into<[f32; 3]>, half_extent: f32) -> Self {
+        let center = vec3(center);
         Self {
             min: center - Vec3::splat(half_extent),
             max: center + Vec3::splat(half_extent),
@@ -72,6 +84,7 @@ impl Aabb {
 
     /// This box grown to hold `p` (a NaN coordinate of `p` makes that axis NaN, as in
     /// [`new`](Self::new)).
+    #[must_use]
     pub fn including(self, p: Vec3) -> Self {
         let nan = p.is_nan_mask() | self.min.is_nan_mask();
         Self {
@@ -118,7 +131,7 @@ impl Aabb {
     }
 
     /// Whether the sphere touches the box (closed test: touching counts). Computed in `f64`
-    /// like [`in_support`], so radii and distances beyond √f32::MAX do not overflow into
+    /// like `in_support`, so radii and distances beyond √f32::MAX do not overflow into
     /// "everything touches".
     pub fn intersects_sphere(&self, center: Vec3, radius: f32) -> bool {
         let closest = center.clamp(self.min, self.max);
@@ -138,6 +151,12 @@ pub fn tangent_frame(n: Vec3) -> (Vec3, Vec3) {
     let t = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
     let bitangent = Vec3::new(b, sign + n.y * n.y * a, -n.y);
     (t, bitangent)
+}
+
+/// x² + y² + z² in this order: the sum both support tests use.
+#[inline]
+pub(crate) fn squared_norm(d: DVec3) -> f64 {
+    d.x * d.x + d.y * d.y + d.z * d.z
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 use glam::Vec3;
 
 use crate::error::QueryError;
+use crate::geometry::vec3;
 
 /// A shading point as a renderer describes it to the cache.
 ///
@@ -14,12 +15,13 @@ use crate::error::QueryError;
 ///   supersampling;
 /// * [`time`](Self::time) lets a reprojection hook map a moving hit back to the cache's frame.
 pub trait CacheQuery {
-    /// World-space position of the shading point.
-    fn position(&self) -> Vec3;
+    /// World-space position of the shading point (`[f32; 3]`, so that any math library's
+    /// vector converts with `.into()`).
+    fn position(&self) -> [f32; 3];
     /// Surface normal (need not be unit length; the cache normalises it). Use the shading
     /// normal (interpolated vertex normals, bump mapping) facing the incoming ray: records
     /// sample the hemisphere around it and the weights compare it.
-    fn normal(&self) -> Vec3;
+    fn normal(&self) -> [f32; 3];
     /// The geometric (true face) normal, if it differs from [`normal`](Self::normal), on
     /// either side (the cache orients it to the shading normal).
     ///
@@ -28,7 +30,7 @@ pub trait CacheQuery {
     /// reflection into the surface) and are not traced, and rays start off the geometric
     /// plane ([`SampleRay::geometric_normal`](crate::SampleRay::geometric_normal)). Without
     /// it, the two normals are taken to be equal.
-    fn geometric_normal(&self) -> Option<Vec3> {
+    fn geometric_normal(&self) -> Option<[f32; 3]> {
         None
     }
     /// World-space size of one pixel's footprint at this point, if known
@@ -79,10 +81,11 @@ impl QueryPoint {
     /// largest component, so huge (1e30), tiny (1e-30) and subnormal normals keep their
     /// direction. A zero, NaN or infinite normal becomes zero and is rejected by the cache
     /// ([`QueryError::DegenerateNormal`]).
-    pub fn new(position: Vec3, normal: Vec3) -> Self {
+    #[must_use]
+    pub fn new(position: impl Into<[f32; 3]>, normal: impl Into<[f32; 3]>) -> Self {
         Self {
-            position,
-            normal: unit_normal(normal).unwrap_or(Vec3::ZERO),
+            position: vec3(position),
+            normal: unit_normal(vec3(normal)).unwrap_or(Vec3::ZERO),
             geometric_normal: None,
             projected_pixel_size: None,
             pixel: None,
@@ -94,8 +97,8 @@ impl QueryPoint {
     /// The same query with a geometric normal ([`CacheQuery::geometric_normal`]), turned to
     /// the side of the shading normal; a zero or non-finite one is ignored.
     #[must_use]
-    pub fn with_geometric_normal(mut self, geometric_normal: Vec3) -> Self {
-        self.geometric_normal = oriented_geometric_normal(geometric_normal, self.normal);
+    pub fn with_geometric_normal(mut self, geometric_normal: impl Into<[f32; 3]>) -> Self {
+        self.geometric_normal = oriented_geometric_normal(vec3(geometric_normal), self.normal);
         self
     }
 
@@ -104,25 +107,32 @@ impl QueryPoint {
         self.geometric_normal.unwrap_or(self.normal)
     }
 
-    /// The same query with a projected pixel size.
+    /// The same query with a projected pixel size: the world-space width of one pixel's
+    /// footprint at the point, `distance · pixel_angle / max(cos θ_view, 0.1)` for a pinhole
+    /// camera, with `distance` the world distance from the eye (`t · ‖d‖` for an
+    /// unnormalised camera ray direction d); see docs/integration.md, "Conventions".
+    #[must_use]
     pub fn with_pixel_size(mut self, size: f32) -> Self {
         self.projected_pixel_size = Some(size);
         self
     }
 
     /// The same query with an image pixel.
+    #[must_use]
     pub fn with_pixel(mut self, pixel: [u32; 2]) -> Self {
         self.pixel = Some(pixel);
         self
     }
 
     /// The same query with a shader id.
+    #[must_use]
     pub fn with_shader_id(mut self, id: u32) -> Self {
         self.shader_id = Some(id);
         self
     }
 
     /// The same query with a time.
+    #[must_use]
     pub fn with_time(mut self, time: f32) -> Self {
         self.time = Some(time);
         self
@@ -142,17 +152,17 @@ impl QueryPoint {
     /// is not positive and finite, and a time that is not finite, are dropped (treated as
     /// unknown).
     pub fn from_query<Q: CacheQuery + ?Sized>(query: &Q) -> Result<Self, QueryError> {
-        let position = query.position();
+        let position = vec3(query.position());
         if !position.is_finite() {
             return Err(QueryError::NonFinitePosition);
         }
-        let normal = unit_normal(query.normal()).ok_or(QueryError::DegenerateNormal)?;
+        let normal = unit_normal(vec3(query.normal())).ok_or(QueryError::DegenerateNormal)?;
         Ok(Self {
             position,
             normal,
             geometric_normal: query
                 .geometric_normal()
-                .and_then(|g| oriented_geometric_normal(g, normal)),
+                .and_then(|g| oriented_geometric_normal(vec3(g), normal)),
             projected_pixel_size: query
                 .projected_pixel_size()
                 .filter(|s| s.is_finite() && *s > 0.0),
@@ -188,14 +198,14 @@ fn oriented_geometric_normal(geometric: Vec3, shading: Vec3) -> Option<Vec3> {
 }
 
 impl CacheQuery for QueryPoint {
-    fn position(&self) -> Vec3 {
-        self.position
+    fn position(&self) -> [f32; 3] {
+        self.position.into()
     }
-    fn normal(&self) -> Vec3 {
-        self.normal
+    fn normal(&self) -> [f32; 3] {
+        self.normal.into()
     }
-    fn geometric_normal(&self) -> Option<Vec3> {
-        self.geometric_normal
+    fn geometric_normal(&self) -> Option<[f32; 3]> {
+        self.geometric_normal.map(Into::into)
     }
     fn projected_pixel_size(&self) -> Option<f32> {
         self.projected_pixel_size
@@ -255,6 +265,7 @@ impl QueryReuse {
     pub const MIN_NORMAL_COSINE: f32 = 0.95;
 
     /// An empty reuse slot.
+    #[must_use]
     pub fn new() -> Self {
         Self::default()
     }
@@ -262,12 +273,9 @@ impl QueryReuse {
     /// The remembered irradiance if `point` may reuse it.
     pub fn get(&self, point: &QueryPoint) -> Option<Vec3> {
         let (last, irradiance) = self.last.as_ref()?;
-        let pixel_size = point.projected_pixel_size?;
         let same_pixel = point.pixel.is_some() && point.pixel == last.pixel;
-        let same_shader = point.shader_id.is_some() && point.shader_id == last.shader_id;
-        let close = point.position.distance_squared(last.position) < pixel_size * pixel_size;
-        let aligned = point.normal.dot(last.normal) > Self::MIN_NORMAL_COSINE;
-        (same_pixel && same_shader && close && aligned).then_some(*irradiance)
+        (same_pixel && may_reuse(point, last.position, last.normal, last.shader_id))
+            .then_some(*irradiance)
     }
 
     /// Remembers `irradiance` as the answer at `point`.
@@ -305,6 +313,171 @@ impl QueryReuse {
     /// Forgets the remembered answer (e.g. at the end of a pixel).
     pub fn clear(&mut self) {
         self.last = None;
+    }
+}
+
+/// The class's reuse rule apart from "same pixel": same shader, ‖P − P_last‖ < pixel size,
+/// N · N_last > [`QueryReuse::MIN_NORMAL_COSINE`].
+fn may_reuse(point: &QueryPoint, position: Vec3, normal: Vec3, shader_id: Option<u32>) -> bool {
+    let Some(pixel_size) = point.projected_pixel_size else {
+        return false;
+    };
+    let same_shader = point.shader_id.is_some() && point.shader_id == shader_id;
+    let close = point.position.distance_squared(position) < pixel_size * pixel_size;
+    let aligned = point.normal.dot(normal) > QueryReuse::MIN_NORMAL_COSINE;
+    same_shader && close && aligned
+}
+
+/// Last-query reuse for tracers that render whole-image passes (every pixel's first sample,
+/// then every pixel's second, …): one [`QueryReuse`]-style slot per pixel, so a pixel's later
+/// samples reuse its earlier answer however many other pixels were shaded in between. Same
+/// rule as [`QueryReuse`]; queries without a pixel inside the image are computed.
+///
+/// A slot takes 44 bytes (about 90 MB at 1920 × 1080). For parallel passes, split the slots
+/// by rows with [`rows_mut`](Self::rows_mut).
+///
+/// ```
+/// use irradiance_cache::query::ImageReuse;
+/// use irradiance_cache::{QueryPoint, glam::Vec3};
+///
+/// let mut reuse = ImageReuse::new(640, 480);
+/// let sample = |dx: f32| {
+///     QueryPoint::new(Vec3::new(dx, 0.0, 0.0), Vec3::Z)
+///         .with_pixel([10, 20])
+///         .with_shader_id(3)
+///         .with_pixel_size(0.01)
+/// };
+/// // Pass 1 computes; pass 2, at a point 0.002 away in the same pixel, reuses.
+/// let e1 = reuse.get_or_compute(&sample(0.0), || Ok::<_, ()>(Vec3::ONE)).unwrap();
+/// let e2 = reuse.get_or_compute(&sample(0.002), || Ok::<_, ()>(Vec3::ZERO)).unwrap();
+/// assert_eq!((e1, e2), (Vec3::ONE, Vec3::ONE));
+/// assert_eq!((reuse.computed(), reuse.reused()), (1, 1));
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct ImageReuse {
+    width: u32,
+    slots: Vec<ReuseSlot>,
+    reused: u64,
+    computed: u64,
+}
+
+/// One pixel's remembered answer (`shader_id` `None`: empty).
+#[derive(Clone, Copy, Debug, Default)]
+struct ReuseSlot {
+    position: Vec3,
+    normal: Vec3,
+    shader_id: Option<u32>,
+    irradiance: Vec3,
+}
+
+impl ReuseSlot {
+    /// The remembered irradiance if `point` may reuse it (the caller checked the pixel).
+    fn get(&self, point: &QueryPoint) -> Option<Vec3> {
+        may_reuse(point, self.position, self.normal, self.shader_id).then_some(self.irradiance)
+    }
+}
+
+impl ImageReuse {
+    /// Empty slots for a `width` × `height` image.
+    #[must_use]
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            slots: vec![ReuseSlot::default(); width as usize * height as usize],
+            reused: 0,
+            computed: 0,
+        }
+    }
+
+    fn slot(&mut self, point: &QueryPoint) -> Option<&mut ReuseSlot> {
+        let [x, y] = point.pixel?;
+        if x >= self.width {
+            return None;
+        }
+        let i = y as usize * self.width as usize + x as usize;
+        self.slots.get_mut(i)
+    }
+
+    /// The pixel's remembered answer if `point` may reuse it, otherwise `compute()`
+    /// (remembered for the pixel's next sample).
+    pub fn get_or_compute<E>(
+        &mut self,
+        point: &QueryPoint,
+        compute: impl FnOnce() -> Result<Vec3, E>,
+    ) -> Result<Vec3, E> {
+        let Some(slot) = self.slot(point) else {
+            self.computed += 1;
+            return compute();
+        };
+        if let Some(e) = slot.get(point) {
+            self.reused += 1;
+            return Ok(e);
+        }
+        let e = compute()?;
+        *slot = ReuseSlot {
+            position: point.position,
+            normal: point.normal,
+            shader_id: point.shader_id,
+            irradiance: e,
+        };
+        self.computed += 1;
+        Ok(e)
+    }
+
+    /// The slots, row by row (`width` slots each), to hand rows to parallel workers; use
+    /// [`ReuseRow::get_or_compute`] on each.
+    pub fn rows_mut(&mut self) -> impl Iterator<Item = ReuseRow<'_>> {
+        let width = self.width.max(1) as usize;
+        self.slots.chunks_mut(width).map(|slots| ReuseRow { slots })
+    }
+
+    /// Queries answered from a remembered value (through [`get_or_compute`](Self::get_or_compute)).
+    pub fn reused(&self) -> u64 {
+        self.reused
+    }
+
+    /// Queries that had to be computed (through [`get_or_compute`](Self::get_or_compute)).
+    pub fn computed(&self) -> u64 {
+        self.computed
+    }
+
+    /// Forgets every remembered answer (e.g. when the camera moves).
+    pub fn clear(&mut self) {
+        self.slots.fill(ReuseSlot::default());
+    }
+}
+
+/// One image row of an [`ImageReuse`], for a worker of a parallel pass.
+#[derive(Debug)]
+pub struct ReuseRow<'a> {
+    slots: &'a mut [ReuseSlot],
+}
+
+impl ReuseRow<'_> {
+    /// As [`ImageReuse::get_or_compute`], for the pixels of this row (the query's `y` is not
+    /// checked; its `x` indexes the row).
+    pub fn get_or_compute<E>(
+        &mut self,
+        point: &QueryPoint,
+        compute: impl FnOnce() -> Result<Vec3, E>,
+    ) -> Result<Vec3, E> {
+        let slot = point
+            .pixel
+            .and_then(|[x, _]| self.slots.get_mut(x as usize));
+        let Some(slot) = slot else {
+            return compute();
+        };
+        if let Some(e) = slot.get(point) {
+            return Ok(e);
+        }
+        let e = compute()?;
+        *slot = ReuseSlot {
+            position: point.position,
+            normal: point.normal,
+            shader_id: point.shader_id,
+            irradiance: e,
+        };
+        Ok(e)
     }
 }
 

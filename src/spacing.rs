@@ -21,15 +21,16 @@
 //! [`ErrorControl::Hessian`] replaces steps 1–2 by second-order error control: an elliptical
 //! record sized from the irradiance Hessian ([`hessian_ellipse`]); steps 3–5 stay.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::error::{ConfigError, EstimateError};
+use crate::estimate::{HemisphereEstimate, TangentHessian};
 use crate::query::QueryPoint;
-use crate::record::{Anisotropy, Gradient, Record};
-use crate::sampler::{HemisphereEstimate, TangentHessian};
+use crate::record::{Anisotropy, Gradient, Record, clamp_radius};
 
 /// Which ray length sets the radius R.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum DistanceMeasure {
     /// Harmonic mean of the ray lengths (Ward 1988): smooth, the classical choice.
     #[default]
@@ -41,6 +42,7 @@ pub enum DistanceMeasure {
 
 /// Which model sets a new record's radius (steps 1–2 of the pipeline).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ErrorControl {
     /// Ward's split-sphere model with the class's heuristics: R from the ray lengths
     /// ([`DistanceMeasure`]), limited by the gradient.
@@ -189,27 +191,34 @@ impl Sanitised {
 /// A channel darker than 1/1000 of the brightest is measured against that floor, so an
 /// invisible channel cannot collapse the radius. `f32::INFINITY` when there is no gradient.
 pub fn gradient_radius_limit(irradiance: Vec3, translational_gradient: &Gradient) -> f32 {
+    // In f64: squaring an f32 gradient beyond 1.8·10¹⁹ (or below 10⁻¹⁹) would overflow
+    // (underflow) and skip the limit.
+    radius_limit(irradiance, translational_gradient, DVec3::length)
+}
+
+/// Per channel c, the change the first-order term may make over a record: E_c, but at least
+/// 1/1000 of the brightest channel, so an invisible channel cannot collapse the radius (the
+/// one brightness floor of the gradient limit, the elliptical limit and the ellipse cap).
+fn allowed_changes(irradiance: Vec3) -> [f64; 3] {
     let floor = 1e-3 * f64::from(irradiance.max_element());
+    std::array::from_fn(|c| f64::from(irradiance[c]).max(floor))
+}
+
+/// min over channels of [`allowed_changes`]_c / `rate(∇t E_c)` for the channels whose rate is
+/// positive; `f32::INFINITY` when none is.
+fn radius_limit(irradiance: Vec3, gradient: &Gradient, rate: impl Fn(DVec3) -> f64) -> f32 {
+    let allowed = allowed_changes(irradiance);
     let mut limit = f64::INFINITY;
-    for (c, gradient) in translational_gradient.iter().enumerate() {
-        // In f64: squaring an f32 gradient beyond 1.8·10¹⁹ (or below 10⁻¹⁹) would overflow
-        // (underflow) and skip the limit.
-        let magnitude = gradient.as_dvec3().length();
-        if magnitude > 0.0 {
-            limit = limit.min(f64::from(irradiance[c]).max(floor) / magnitude);
+    for (c, g) in gradient.iter().enumerate() {
+        let rate = rate(g.as_dvec3());
+        if rate > 0.0 {
+            limit = limit.min(allowed[c] / rate);
         }
     }
     limit as f32
 }
 
-/// min(1, R/R'): the factor step 4 scales the translational gradient by.
-pub fn gradient_scale(radius_unclamped: f32, radius: f32) -> f32 {
-    if radius_unclamped >= radius {
-        1.0
-    } else {
-        radius_unclamped / radius
-    }
-}
+use crate::record::gradient_scale;
 
 /// Builds a new record from a hemisphere estimate with steps 1–4 of the pipeline (neighbor
 /// clamping is the store's job, it needs the other records).
@@ -287,7 +296,7 @@ pub fn prepare_record(
     let (radius_min, radius_max) = config
         .limits
         .radius_range(point.projected_pixel_size, scene_size);
-    let radius = radius_unclamped.clamp(radius_min, radius_max);
+    let radius = clamp_radius(radius_unclamped, radius_min, radius_max);
 
     // Step 4.
     if config.gradient_scaling {
@@ -344,15 +353,9 @@ pub fn hessian_ellipse(
         if !gradient_limit {
             return f32::INFINITY;
         }
-        let floor = 1e-3 * f64::from(irradiance.max_element());
-        let mut limit = f64::INFINITY;
-        for (c, g) in translational_gradient.iter().enumerate() {
-            let slope = g.as_dvec3().dot(axis.as_dvec3()).abs();
-            if slope > 0.0 {
-                limit = limit.min(f64::from(irradiance[c]).max(floor) / slope);
-            }
-        }
-        limit as f32
+        radius_limit(irradiance, translational_gradient, |g| {
+            g.dot(axis.as_dvec3()).abs()
+        })
     };
     let (mut u_major, mut u_minor) = (hessian.major_axis, hessian.minor_axis);
     let mut major = from_eigenvalue(hessian.major_eigenvalue).min(along(u_major));
@@ -402,7 +405,7 @@ fn cap_gradient_over_ellipse(
     radius: f32,
     anisotropy: &Anisotropy,
 ) {
-    let floor = 1e-3 * f64::from(irradiance.max_element());
+    let allowed_changes = allowed_changes(irradiance);
     for (c, g) in gradient.iter_mut().enumerate() {
         // In f64, for the same reason as `gradient_radius_limit`.
         let gd = g.as_dvec3();
@@ -410,7 +413,7 @@ fn cap_gradient_over_ellipse(
         let v_squared = (gd.length_squared() - u * u).max(0.0);
         let ratio = f64::from(anisotropy.ratio);
         let change = f64::from(radius) * (v_squared + (ratio * u).powi(2)).sqrt();
-        let allowed = f64::from(irradiance[c]).max(floor);
+        let allowed = allowed_changes[c];
         if change > allowed {
             *g = (gd * (allowed / change)).as_vec3();
         }
@@ -418,31 +421,9 @@ fn cap_gradient_over_ellipse(
 }
 
 /// Shrinks a record's unclamped radius R to `radius_unclamped` (if smaller) and redoes steps
-/// 3–4 from its stored Rmin/Rmax: R' = max(min(R, Rmax), Rmin), and the translational
-/// gradient rescaled to min(1, R/R') of its sampled value. Returns whether R shrank.
+/// 3–4 from its stored Rmin/Rmax ([`Record::reclamp`]). Returns whether R shrank.
 pub fn reclamp(record: &mut Record, radius_unclamped: f32, gradient_scaling: bool) -> bool {
-    // `!(a < b)` also refuses NaN.
-    if !(radius_unclamped < record.radius_unclamped) {
-        return false;
-    }
-    let old_scale = gradient_scale(record.radius_unclamped, record.radius);
-    record.radius_unclamped = radius_unclamped.max(0.0);
-    record.radius = record
-        .radius_unclamped
-        .clamp(record.radius_min, record.radius_max);
-    if gradient_scaling {
-        let new_scale = gradient_scale(record.radius_unclamped, record.radius);
-        // The scale only ever shrinks; from a zero scale the gradient is already zero.
-        let ratio = if old_scale > 0.0 {
-            new_scale / old_scale
-        } else {
-            0.0
-        };
-        if ratio < 1.0 {
-            record.translational_gradient = record.translational_gradient.map(|g| g * ratio);
-        }
-    }
-    true
+    record.reclamp(radius_unclamped, gradient_scaling)
 }
 
 #[cfg(test)]

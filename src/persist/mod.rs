@@ -10,7 +10,11 @@
 //! * [`load_into`] — a file's records into a cache, refused if the file is stale;
 //! * [`read_file`] / [`read_from`] / [`read_header`] — a file as a [`CacheFile`];
 //! * [`merge`] — many machines' files into one, deterministically;
-//! * [`replace_atomically`] — the temporary-file-and-rename primitive [`save`] uses.
+//! * `replace_atomically` — the temporary-file-and-rename primitive [`save`] uses.
+//!
+//! The free functions are the one way to save and load a cache; a [`CacheFile`] is the file
+//! in memory, for merging or inspecting records ([`save`] is
+//! `CacheFile::snapshot(cache, user).save(path)`, nothing more).
 //!
 //! ```
 //! use irradiance_cache::persist::{self, PersistError, UserFingerprint};
@@ -61,11 +65,19 @@ use crate::index::RecordIndex;
 use crate::record::Record;
 use crate::weight::WeightFunction;
 
+#[cfg(feature = "internals")]
 pub use atomic::replace_atomically;
+#[cfg(not(feature = "internals"))]
+use atomic::replace_atomically;
+#[cfg(feature = "internals")]
 pub use checksum::crc32c;
 pub use error::PersistError;
 pub use fingerprint::{Fingerprint, UserFingerprint, WeightFingerprint, WeightId};
-pub use format::{FORMAT_VERSION, HEADER_LEN, Header, MAGIC, MAX_RECORDS, RECORD_LEN, TRAILER_LEN};
+pub use format::{FORMAT_VERSION, Header, MAX_RECORDS};
+#[cfg(feature = "internals")]
+pub use format::{HEADER_LEN, MAGIC, RECORD_LEN, TRAILER_LEN};
+#[cfg(not(feature = "internals"))]
+use format::{HEADER_LEN, RECORD_LEN, TRAILER_LEN};
 pub use merge::{MergeReport, merge};
 
 /// Buffer size for reading files.
@@ -119,7 +131,7 @@ impl CacheFile {
         stream::write_file(&self.fingerprint, &self.records, out)
     }
 
-    /// Saves the file at `path` atomically ([`replace_atomically`]): an interrupted save
+    /// Saves the file at `path` atomically (`replace_atomically`): an interrupted save
     /// leaves the previous file intact.
     ///
     /// # Errors
@@ -220,7 +232,7 @@ pub fn read_from(mut input: impl Read) -> Result<CacheFile, PersistError> {
     })
 }
 
-/// Reads and verifies only the header (the first [`HEADER_LEN`] bytes), e.g. to tell
+/// Reads and verifies only the header (the first `HEADER_LEN` bytes), e.g. to tell
 /// whether a file is stale without reading its records.
 ///
 /// # Errors

@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::{HemisphereEstimate, QueryPoint, Record};
+use irradiance_cache::record::Record;
+use irradiance_cache::{HemisphereEstimate, QueryPoint};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
