@@ -227,3 +227,106 @@ fn the_crate_root_exports_at_most_25_names() {
     );
     assert!(names.contains("IrradianceCache") && names.contains("StratifiedSampler"));
 }
+
+/// The names that exist only with the `internals` feature: the modules `internal_modules!`
+/// declares in src/lib.rs, and the internal parts of `sampler`.
+fn internal_names() -> Vec<String> {
+    let lib = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs"))
+        .expect("src/lib.rs");
+    let start = lib
+        .find("internal_modules!(")
+        .expect("the internal modules")
+        + 18;
+    let end = start + lib[start..].find(')').expect("closing parenthesis");
+    let mut names: Vec<String> = lib[start..end]
+        .split(',')
+        .map(|m| m.trim().to_owned())
+        .filter(|m| !m.is_empty())
+        .collect();
+    names.extend(["hessian", "rng", "FixedSampler"].map(String::from));
+    names
+}
+
+/// The path segments of every `use irradiance_cache…;` statement and every
+/// `irradiance_cache::…` path in `text`.
+fn crate_path_segments(text: &str) -> BTreeSet<String> {
+    let mut segments = BTreeSet::new();
+    let mut rest = text;
+    while let Some(at) = rest.find("irradiance_cache::") {
+        let tail = &rest[at + "irradiance_cache::".len()..];
+        // A path runs until the end of its statement or expression: `;`, or a `(`/space
+        // outside braces.
+        let mut depth = 0_i32;
+        let end = tail
+            .char_indices()
+            .find(|&(_, c)| {
+                match c {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+                c == ';' || (depth <= 0 && (c == '(' || c == ')' || c == '\n' || c == '<'))
+            })
+            .map_or(tail.len(), |(i, _)| i);
+        for word in tail[..end].split(|c: char| !(c.is_alphanumeric() || c == '_')) {
+            if !word.is_empty() {
+                segments.insert(word.to_owned());
+            }
+        }
+        rest = &tail[end..];
+    }
+    segments
+}
+
+/// The example tracer stands for an outside renderer: it compiles with the `internals`
+/// feature (examples get the dev-dependencies), so this test keeps it on the public API.
+#[test]
+fn the_examples_use_only_the_public_api() {
+    let internal = internal_names();
+    assert!(internal.len() > 5, "{internal:?}");
+    let mut files = Vec::new();
+    let mut stack = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")];
+    while let Some(dir) = stack.pop() {
+        for entry in fs::read_dir(&dir).expect("examples/").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                files.push(path);
+            }
+        }
+    }
+    assert!(files.len() > 10, "{} example files", files.len());
+    for file in files {
+        let text = fs::read_to_string(&file).expect("readable");
+        let segments = crate_path_segments(&text);
+        for name in &internal {
+            assert!(
+                !segments.contains(name),
+                "{} uses the internal `{name}`",
+                file.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn internal_paths_are_found_in_any_import_form() {
+    for text in [
+        "use irradiance_cache::geometry::tangent_frame;",
+        "use irradiance_cache::sampler::{Pcg32, rng::mix64};",
+        "use irradiance_cache::{\n    CacheMode, index::BruteForce,\n};",
+        "let x = irradiance_cache::sampler::FixedSampler::new(e);",
+    ] {
+        let segments = crate_path_segments(text);
+        assert!(
+            internal_names().iter().any(|n| segments.contains(n)),
+            "{text}: {segments:?}"
+        );
+    }
+    let public = crate_path_segments("use irradiance_cache::sampler::{Pcg32, mix64};");
+    assert!(
+        internal_names().iter().all(|n| !public.contains(n)),
+        "{public:?}"
+    );
+}

@@ -15,8 +15,11 @@ mod pool;
 mod stratified;
 
 pub use crate::estimate::{HemisphereEstimate, TangentHessian};
-#[cfg(feature = "internals")]
-pub use crate::rng::Pcg32;
+/// The sampler's own tools, for a ray caster that wants the same: [`Pcg32`] seeded from
+/// [`SampleRay::seed`] (with [`mix64`] to derive further seeds) keeps a renderer's own random
+/// decisions reproducible per record, and [`tangent_frame`] is the frame the grid is laid out in.
+pub use crate::geometry::tangent_frame;
+pub use crate::rng::{Pcg32, mix64};
 
 pub use grid::{HemisphereCell, HemisphereGrid};
 pub use pool::SamplerPool;

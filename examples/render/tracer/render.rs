@@ -29,7 +29,7 @@ use irradiance_cache::passes::{PixelOrder, pixel_order};
 use irradiance_cache::persist::UserFingerprint;
 use irradiance_cache::query::Static;
 use irradiance_cache::record::{GradientTerms, Record};
-use irradiance_cache::sampler::{Pcg32, rng::mix64};
+use irradiance_cache::sampler::{Pcg32, mix64};
 use irradiance_cache::{
     CacheMode, CacheStats, IrradianceCache, Outcome, QueryPoint, QueryReuse, Reprojection,
     StratifiedParams, StratifiedSampler,

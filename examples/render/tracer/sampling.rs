@@ -5,9 +5,9 @@
 
 use std::f32::consts::{FRAC_1_PI, TAU};
 
-use irradiance_cache::geometry::tangent_frame;
 use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
+use irradiance_cache::sampler::tangent_frame;
 
 /// Two uniform numbers in \[0, 1).
 pub fn next_2d(rng: &mut Pcg32) -> Vec2 {
