@@ -31,8 +31,8 @@ use irradiance_cache::query::Static;
 use irradiance_cache::record::{GradientTerms, Record};
 use irradiance_cache::sampler::{Pcg32, mix64};
 use irradiance_cache::{
-    CacheMode, CacheStats, IrradianceCache, Outcome, QueryPoint, QueryReuse, Reprojection,
-    StratifiedParams, StratifiedSampler,
+    CacheMode, CacheStats, HemisphereSampler, IrradianceCache, Outcome, QueryPoint, QueryReuse,
+    Reprojection, StratifiedParams, StratifiedSampler,
 };
 use rayon::prelude::*;
 
@@ -389,9 +389,9 @@ struct Primary {
     query: Option<QueryPoint>,
 }
 
-/// Per-worker state of the image pass.
-struct Worker<'a> {
-    sampler: StratifiedSampler<RecordCaster<'a>>,
+/// Per-worker state of the image pass (the hemisphere samplers are shared: a
+/// [`irradiance_cache::sampler::SamplerPool`]).
+struct Worker {
     reuse: QueryReuse,
     errors: u64,
 }
@@ -522,16 +522,17 @@ impl<'a> Renderer<'a> {
         self.cache.as_ref().expect("the ic integrator has a cache")
     }
 
+    /// The ray caster of this render's records.
+    fn caster(&self) -> RecordCaster<'_> {
+        RecordCaster {
+            integrator: self.integrator,
+            light_samples: self.settings.cache.record_light_samples,
+            secondary: self.secondary_cache(),
+        }
+    }
+
     fn sampler(&self) -> StratifiedSampler<RecordCaster<'_>> {
-        StratifiedSampler::new(
-            RecordCaster {
-                integrator: self.integrator,
-                light_samples: self.settings.cache.record_light_samples,
-                secondary: self.secondary_cache(),
-            },
-            self.params,
-        )
-        .expect("invalid sampler parameters")
+        StratifiedSampler::new(self.caster(), self.params).expect("invalid sampler parameters")
     }
 
     /// The secondary cache as record rays see it.
@@ -788,11 +789,13 @@ impl<'a> Renderer<'a> {
             .map(|[x0, y0]| [x0, y0, (x0 + t).min(w), (y0 + t).min(h)])
             .collect();
         progress.begin("render", u64::from(w) * u64::from(h));
+        // One sampler per thread, built on its first miss (docs/integration.md).
+        let samplers = StratifiedSampler::per_thread(self.caster(), self.params)
+            .expect("invalid sampler parameters");
         let results: Vec<_> = tiles
             .par_iter()
             .map_init(
                 || Worker {
-                    sampler: self.sampler(),
                     reuse: QueryReuse::new(),
                     errors: 0,
                 },
@@ -802,7 +805,7 @@ impl<'a> Renderer<'a> {
                         worker.reuse.computed(),
                         worker.errors,
                     );
-                    let pixels = self.render_tile(worker, tile);
+                    let pixels = self.render_tile(worker, &samplers, tile);
                     progress.advance(u64::from((tile[2] - tile[0]) * (tile[3] - tile[1])));
                     let after = (
                         worker.reuse.reused(),
@@ -855,7 +858,15 @@ impl<'a> Renderer<'a> {
     }
 
     /// The mean radiance of every pixel of a tile, row-major.
-    fn render_tile(&self, worker: &mut Worker<'a>, [x0, y0, x1, y1]: [u32; 4]) -> Vec<Radiance> {
+    fn render_tile<P>(
+        &self,
+        worker: &mut Worker,
+        samplers: &P,
+        [x0, y0, x1, y1]: [u32; 4],
+    ) -> Vec<Radiance>
+    where
+        for<'p> &'p P: HemisphereSampler,
+    {
         let base_spp = self.settings.spp.max(1);
         let jittered = self.settings.jitter.unwrap_or(base_spp > 1);
         let refine = jittered && self.settings.edge_spp_factor > 1;
@@ -880,7 +891,7 @@ impl<'a> Renderer<'a> {
                         ),
                         IntegratorKind::IrradianceCache => {
                             let primary = self.primary(ray, pixel);
-                            let e = primary.query.map(|q| self.irradiance(worker, &q));
+                            let e = primary.query.map(|q| self.irradiance(worker, samplers, &q));
                             self.shade(&primary, e, &mut rng)
                         }
                     };
@@ -893,16 +904,15 @@ impl<'a> Renderer<'a> {
     }
 
     /// The cached irradiance at a query (through last-query reuse when enabled).
-    fn irradiance(&self, worker: &mut Worker<'a>, query: &QueryPoint) -> Vec3 {
+    fn irradiance<P>(&self, worker: &mut Worker, samplers: &P, query: &QueryPoint) -> Vec3
+    where
+        for<'p> &'p P: HemisphereSampler,
+    {
         let cache = self.cache();
-        let Worker {
-            sampler,
-            reuse,
-            errors,
-        } = worker;
-        let mut compute = || {
+        let Worker { reuse, errors } = worker;
+        let compute = || {
             cache
-                .get_or_insert_with(query, sampler)
+                .get_or_insert_with(query, &mut &*samplers)
                 .map(|o| o.irradiance())
         };
         let result = if self.features.query_reuse {
