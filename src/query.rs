@@ -375,6 +375,26 @@ impl ReuseSlot {
     fn get(&self, point: &QueryPoint) -> Option<Vec3> {
         may_reuse(point, self.position, self.normal, self.shader_id).then_some(self.irradiance)
     }
+
+    /// The remembered irradiance if `point` may reuse it (`true`), else `compute()`'s,
+    /// remembered for the next query (`false`).
+    fn get_or_compute<E>(
+        &mut self,
+        point: &QueryPoint,
+        compute: impl FnOnce() -> Result<Vec3, E>,
+    ) -> Result<(Vec3, bool), E> {
+        if let Some(e) = self.get(point) {
+            return Ok((e, true));
+        }
+        let e = compute()?;
+        *self = ReuseSlot {
+            position: point.position,
+            normal: point.normal,
+            shader_id: point.shader_id,
+            irradiance: e,
+        };
+        Ok((e, false))
+    }
 }
 
 impl ImageReuse {
@@ -409,18 +429,12 @@ impl ImageReuse {
             self.computed += 1;
             return compute();
         };
-        if let Some(e) = slot.get(point) {
+        let (e, reused) = slot.get_or_compute(point, compute)?;
+        if reused {
             self.reused += 1;
-            return Ok(e);
+        } else {
+            self.computed += 1;
         }
-        let e = compute()?;
-        *slot = ReuseSlot {
-            position: point.position,
-            normal: point.normal,
-            shader_id: point.shader_id,
-            irradiance: e,
-        };
-        self.computed += 1;
         Ok(e)
     }
 
@@ -467,17 +481,7 @@ impl ReuseRow<'_> {
         let Some(slot) = slot else {
             return compute();
         };
-        if let Some(e) = slot.get(point) {
-            return Ok(e);
-        }
-        let e = compute()?;
-        *slot = ReuseSlot {
-            position: point.position,
-            normal: point.normal,
-            shader_id: point.shader_id,
-            irradiance: e,
-        };
-        Ok(e)
+        slot.get_or_compute(point, compute).map(|(e, _)| e)
     }
 }
 
@@ -522,6 +526,59 @@ mod tests {
             assert_eq!(e, Ok(Vec3::X));
         }
         assert_eq!((calls, reuse.computed(), reuse.reused()), (1, 1, 2));
+    }
+
+    /// Whole-image passes: the second pass over the same points reuses every pixel's answer,
+    /// a point moved by more than a pixel or another shader computes, and the row view used
+    /// by parallel workers reuses the same slots.
+    #[test]
+    fn image_reuse_serves_whole_image_passes() {
+        let point = |x: u32, y: u32, dx: f32| {
+            QueryPoint::new(Vec3::new(x as f32 + dx, y as f32, 0.0), Vec3::Z)
+                .with_pixel([x, y])
+                .with_shader_id(1)
+                .with_pixel_size(0.1)
+        };
+        let mut reuse = ImageReuse::new(4, 3);
+        let mut calls = 0;
+        let mut pass = |reuse: &mut ImageReuse, dx: f32, shader: u32| {
+            for y in 0..3 {
+                for x in 0..4 {
+                    let q = point(x, y, dx).with_shader_id(shader);
+                    let e = reuse
+                        .get_or_compute(&q, || {
+                            calls += 1;
+                            Ok::<_, ()>(Vec3::splat((y * 4 + x) as f32))
+                        })
+                        .unwrap();
+                    assert_eq!(e, Vec3::splat((y * 4 + x) as f32));
+                }
+            }
+        };
+        pass(&mut reuse, 0.0, 1);
+        assert_eq!((reuse.computed(), reuse.reused()), (12, 0));
+        pass(&mut reuse, 0.05, 1);
+        assert_eq!((reuse.computed(), reuse.reused()), (12, 12));
+        pass(&mut reuse, 0.5, 1);
+        pass(&mut reuse, 0.5, 2);
+        assert_eq!((reuse.computed(), reuse.reused()), (36, 12));
+        assert_eq!(calls, 36);
+        // Rows reuse the slots the whole-image pass filled (shader 2, moved by 0.5).
+        for (y, mut row) in reuse.rows_mut().enumerate() {
+            for x in 0..4 {
+                let q = point(x, y as u32, 0.5).with_shader_id(2);
+                let e = row.get_or_compute(&q, || Err(())).expect("reused");
+                assert_eq!(e, Vec3::splat((y as u32 * 4 + x) as f32));
+            }
+        }
+        // A query outside the image or without a pixel is computed, never stored.
+        let outside = point(7, 1, 0.0);
+        assert_eq!(
+            reuse.get_or_compute(&outside, || Ok::<_, ()>(Vec3::ONE)),
+            Ok(Vec3::ONE)
+        );
+        reuse.clear();
+        assert!(reuse.get_or_compute(&point(0, 0, 0.5), || Err(())).is_err());
     }
 
     #[test]
