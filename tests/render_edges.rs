@@ -96,3 +96,25 @@ fn the_bvh_finds_near_surfaces_and_axis_aligned_rays() {
         assert!(hit.is_some(), "{axis} escapes the closed room");
     }
 }
+
+/// The low-discrepancy sequences' steps are φ_d⁻¹ with φ_d the root of x^(d+1) = x + 1 (the
+/// tabulated φ₂ and φ₄ included): consecutive points differ by it modulo 1.
+#[test]
+fn kronecker_steps_are_the_generalised_golden_ratios() {
+    use irradiance_cache::sampler::Pcg32;
+    use tracer::sampling::Kronecker;
+    let step = |p: &[f32], q: &[f32]| f64::from((q[0] - p[0]).rem_euclid(1.0));
+    let mut rng = Pcg32::new(3, 1);
+    let two = Kronecker::<2>::new(&mut rng);
+    let four = Kronecker::<4>::new(&mut rng);
+    for (d, alpha) in [
+        (2, step(&two.point(0), &two.point(1))),
+        (4, step(&four.point(0), &four.point(1))),
+    ] {
+        let phi = 1.0 / alpha;
+        assert!(
+            (phi.powi(d + 1) - phi - 1.0).abs() < 1e-5,
+            "d = {d}: φ = {phi}"
+        );
+    }
+}

@@ -26,14 +26,22 @@ pub struct Kronecker<const D: usize> {
 }
 
 impl<const D: usize> Kronecker<D> {
-    /// αₖ = φ_d⁻ᵏ, φ_d by Newton's method on x^(d+1) − x − 1.
+    /// αₖ = φ_d⁻ᵏ: φ₂ the plastic number, φ₄ = 1.1673…, others by Newton's method on
+    /// x^(d+1) − x − 1 (this runs for every pixel's and every hit's sequence).
     fn alpha() -> [f64; D] {
-        let mut phi = 1.5_f64;
-        for _ in 0..32 {
-            let f = phi.powi(D as i32 + 1) - phi - 1.0;
-            let df = (D as f64 + 1.0) * phi.powi(D as i32) - 1.0;
-            phi -= f / df;
-        }
+        let phi = match D {
+            2 => 1.324_717_957_244_746,
+            4 => 1.167_303_978_261_418_7,
+            _ => {
+                let mut phi = 1.5_f64;
+                for _ in 0..16 {
+                    let f = phi.powi(D as i32 + 1) - phi - 1.0;
+                    let df = (D as f64 + 1.0) * phi.powi(D as i32) - 1.0;
+                    phi -= f / df;
+                }
+                phi
+            }
+        };
         std::array::from_fn(|k| phi.powi(-(k as i32 + 1)))
     }
 
