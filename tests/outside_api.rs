@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::check_invariants;
+use common::{check_invariants, plain_record};
 use irradiance_cache::config::{SpacingLimits, Ward, Weighting};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::index::BruteForce;
@@ -312,16 +312,8 @@ fn near_coincident_records_are_reclamped_at_most_once_per_insertion() {
 
 fn one_record_file(anisotropy: Anisotropy) -> CacheFile {
     let record = Record {
-        position: Vec3::new(1.0, 2.0, 3.0),
-        normal: Vec3::Z,
-        irradiance: Vec3::ONE,
-        rotational_gradient: [Vec3::ZERO; 3],
-        translational_gradient: [Vec3::ZERO; 3],
-        radius_unclamped: 0.5,
-        radius: 0.5,
-        radius_min: 0.1,
-        radius_max: 1.0,
         anisotropy: Some(anisotropy),
+        ..plain_record()
     };
     CacheFile {
         fingerprint: Fingerprint::from_config(&CacheConfig::default(), bounds(), 0),

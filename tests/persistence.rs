@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{clustered_point, estimate, surface_point};
+use common::{clustered_point, estimate, plain_record, surface_point};
 use irradiance_cache::config::{
     DistanceMeasure, HatProduct, SpacingLimits, TabellionLamorlette, Ward, Weighting,
 };
@@ -160,18 +160,7 @@ proptest! {
 
 /// Records at the edges of what [`Record::validate`] accepts.
 fn edge_records() -> Vec<Record> {
-    let plain = Record {
-        position: Vec3::new(1.0, 2.0, 3.0),
-        normal: Vec3::Z,
-        irradiance: Vec3::ONE,
-        rotational_gradient: [Vec3::ZERO; 3],
-        translational_gradient: [Vec3::ZERO; 3],
-        radius_unclamped: 0.5,
-        radius: 0.5,
-        radius_min: 0.1,
-        radius_max: 1.0,
-        anisotropy: None,
-    };
+    let plain = plain_record();
     let tiny = f32::from_bits(1); // the smallest subnormal
     vec![
         // All rays escaped: R = +inf, R' = Rmax.

@@ -137,3 +137,19 @@ pub fn check_invariants(records: &[Record], accuracy: f32) -> Result<(), TestCas
     }
     Ok(())
 }
+
+/// A valid round record at (1, 2, 3): E = 1, no gradients, R = R' = 0.5 in \[0.1, 1\].
+pub fn plain_record() -> Record {
+    Record {
+        position: Vec3::new(1.0, 2.0, 3.0),
+        normal: Vec3::Z,
+        irradiance: Vec3::ONE,
+        rotational_gradient: [Vec3::ZERO; 3],
+        translational_gradient: [Vec3::ZERO; 3],
+        radius_unclamped: 0.5,
+        radius: 0.5,
+        radius_min: 0.1,
+        radius_max: 1.0,
+        anisotropy: None,
+    }
+}
