@@ -360,7 +360,6 @@ impl Builder {
     fn averaged_box(&mut self, min: Vec3, max: Vec3, inward: bool, material: u32) {
         let sign = if inward { -1.0 } else { 1.0 };
         let center = 0.5 * (min + max);
-        let corner = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
         for axis in 0..3 {
             for side in [-1.0_f32, 1.0] {
                 let mut face_normal = Vec3::ZERO;
@@ -369,7 +368,7 @@ impl Builder {
                 let quad: Vec<Vec3> = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
                     .iter()
                     .map(|&(a, b)| {
-                        let mut p = corner(0.0, 0.0, 0.0);
+                        let mut p = Vec3::ZERO;
                         p[axis] = if side > 0.0 { max[axis] } else { min[axis] };
                         p[u] = min[u] + a * (max[u] - min[u]);
                         p[v] = min[v] + b * (max[v] - min[v]);
