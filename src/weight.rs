@@ -63,15 +63,26 @@ pub const IN_FRONT_TOLERANCE: f32 = 0.05;
 
 /// Whether the record lies in front of the query point (Ward et al. 1988):
 ///
-/// dᵢ(p) = (p − pᵢ)·(n + nᵢ)/2 < −τ·a·R'ᵢ,  τ = [`IN_FRONT_TOLERANCE`].
+/// dᵢ(p) = (p − pᵢ)·(n + nᵢ)/2 < −τ·a·R'ᵢ,  τ = [`IN_FRONT_TOLERANCE`],
+///
+/// and, for a query with a geometric normal n_g, also (p − pᵢ)·n_g < −τ·a·R'ᵢ.
 ///
 /// Such a record sits on a surface closer to the light (a step, a ledge) and would leak
 /// its illumination. dᵢ vanishes to second order on smooth surfaces (exactly on spheres and
 /// cylinders), so the tolerance only has to absorb tessellation; scaling it by the footprint
 /// makes the test independent of the scene's units.
+///
+/// The second condition is for shading normals that lean off the surface, as vertex normals
+/// averaged over hard edges do across a whole face: there dᵢ is not zero on a flat face,
+/// and the first test alone rejects the records on one side of the point only (those the
+/// normals lean away from), which biases interpolation: −0.4 % on the `courtyard-smooth`
+/// scene, −0.1 % with both tests (docs/benchmarks.md). A real step fails both.
 pub fn is_in_front(record: &Record, point: &QueryPoint, accuracy: f32) -> bool {
-    let d = 0.5 * (point.position - record.position).dot(point.normal + record.normal);
-    d < -IN_FRONT_TOLERANCE * record.footprint(accuracy)
+    let offset = point.position - record.position;
+    let tolerance = -IN_FRONT_TOLERANCE * record.footprint(accuracy);
+    let d = 0.5 * offset.dot(point.normal + record.normal);
+    d < tolerance
+        && (point.geometric_normal.is_none() || offset.dot(point.surface_normal()) < tolerance)
 }
 
 /// The built-in weights' cheap rejections, run before anything else because most candidates
@@ -316,5 +327,39 @@ mod tests {
         assert!((ward(Vec3::new(0.25, 0.0, 0.0)) - 4.0).abs() < 1e-5);
         assert_eq!(ward(Vec3::new(0.5, 0.0, 0.0)), 0.0);
         assert!(ward(Vec3::ZERO).is_finite());
+    }
+
+    /// A flat face (geometric normal +z) whose shading normals all lean 8° towards −x, as
+    /// averaged vertex normals do: a record on the side they lean away from is not in front
+    /// when the query gives its geometric normal, and a real step still is.
+    #[test]
+    fn leaning_shading_normals_on_a_flat_face_keep_their_records() {
+        let (sin, cos) = 8.0f32.to_radians().sin_cos();
+        let lean = Vec3::new(-sin, 0.0, cos);
+        let record = Record {
+            normal: lean,
+            ..record()
+        };
+        let a = 0.5;
+        // At +x of the record, the side the normals lean away from:
+        // (p − pᵢ)·(n + nᵢ)/2 = −0.2 sin 8° = −0.028 < −τ·a·R' = −0.025.
+        let query = QueryPoint::new(Vec3::new(0.2, 0.0, 0.0), lean);
+        assert!(is_in_front(&record, &query, a), "the shading-normal test alone");
+        let query = query.with_geometric_normal(Vec3::Z);
+        assert!(!is_in_front(&record, &query, a));
+        let weights: [&dyn WeightFunction; 3] =
+            [&Ward, &TabellionLamorlette::default(), &HatProduct::default()];
+        for w in weights {
+            assert!(w.weight(&record, &query, a) > 0.0);
+        }
+        // A step: the record 0.1 above the query's plane is in front by both tests.
+        let step = Record {
+            position: Vec3::new(0.0, 0.0, 0.1),
+            ..record
+        };
+        assert!(is_in_front(&step, &query, a));
+        for w in weights {
+            assert_eq!(w.weight(&step, &query, a), 0.0);
+        }
     }
 }

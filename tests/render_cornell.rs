@@ -209,3 +209,123 @@ fn edge_refinement_lowers_the_error_and_keeps_the_mean() {
     assert!(e_refined < 0.7 * e_plain, "{e_refined} vs {e_plain}");
     assert!(mean_error < 0.01, "mean off by {mean_error}");
 }
+
+/// The allocation rule of adaptive light samples: a quarter of the budget as the pilot, the
+/// nominal budget at the reference spread, at least budget/8 more and at most 4 × budget.
+#[test]
+fn adaptive_light_samples_follow_the_spread() {
+    use tracer::integrator::{ADAPTIVE_SPREAD, adaptive_sample_count};
+    let budget = 256;
+    assert_eq!(adaptive_sample_count(budget, ADAPTIVE_SPREAD), budget);
+    assert_eq!(
+        adaptive_sample_count(budget, 0.0),
+        64 + 32,
+        "full shadow or flat light"
+    );
+    assert_eq!(
+        adaptive_sample_count(budget, 100.0),
+        4 * budget,
+        "a penumbra, capped"
+    );
+    assert!(adaptive_sample_count(budget, 0.5 * ADAPTIVE_SPREAD) < budget);
+    assert!(adaptive_sample_count(budget, 2.0 * ADAPTIVE_SPREAD) > budget);
+    assert_eq!(
+        adaptive_sample_count(budget, f32::NAN),
+        64 + 32,
+        "NaN spread: the minimum"
+    );
+}
+
+/// Adaptive light samples keep the direct light's mean: over the Cornell box's visible
+/// points (penumbrae of both blocks included), 256 light samples per point with and without
+/// adaptation agree within their seed-to-seed noise.
+#[test]
+fn adaptive_light_samples_keep_the_mean() {
+    use irradiance_cache::glam::Vec2;
+    use irradiance_cache::sampler::Pcg32;
+    use tracer::integrator::Integrator;
+    use tracer::ray::Ray;
+    let scene = scene();
+    let camera = Camera::new(CORNELL_CAMERA, 12, 12);
+    let seeds = 6;
+    let mut means = [Vec::new(), Vec::new()];
+    for (adaptive, mean) in [false, true].into_iter().zip(&mut means) {
+        let integrator = Integrator {
+            adaptive_light_samples: adaptive,
+            ..Integrator::new(&scene, 16, 3)
+        };
+        for seed in 0..seeds {
+            let mut sum = 0.0f64;
+            for y in 0..camera.height {
+                for x in 0..camera.width {
+                    let d = camera.direction(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+                    let ray = Ray::new(camera.pose.eye, d, 0.0);
+                    let Some(hit) = scene.intersect(&ray) else {
+                        continue;
+                    };
+                    let mut rng = Pcg32::new(seed * 1000 + u64::from(y * 12 + x), 9);
+                    let out = integrator.irradiance_cached(&ray, &hit, None, 256, 0, &mut rng);
+                    assert!(out.direct.is_finite());
+                    sum += f64::from(out.direct.x + out.direct.y + out.direct.z);
+                }
+            }
+            mean.push(sum);
+        }
+    }
+    let stats = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
+        (m, var / v.len() as f64)
+    };
+    let ((fixed, var_fixed), (adaptive, var_adaptive)) = (stats(&means[0]), stats(&means[1]));
+    let sigma = (var_fixed + var_adaptive).sqrt();
+    assert!(
+        // Measured: 0.0007 % apart with σ = 0.005 %; dividing by n + 2 instead of n (a bias
+        // of 0.2 %) fails.
+        (adaptive - fixed).abs() <= 4.0 * sigma + 1e-4 * fixed,
+        "adaptive {adaptive} against fixed {fixed} (σ {sigma})"
+    );
+}
+
+/// With the sky in the records the tracer lowers Rmin to `sky_min_pixels`; without a sky,
+/// or with an explicit Rmin (`sky_min_pixels = None`), the limits stay as set.
+#[test]
+fn records_that_carry_the_sky_get_a_smaller_rmin() {
+    use irradiance_cache::config::SpacingLimits;
+    use tracer::render::{SKY_MIN_PIXELS, build_cache};
+    let courtyard = Scene::build(
+        tracer::procedural::procedural_scene("courtyard")
+            .expect("a procedural scene")
+            .expect("it builds"),
+        LightSelection::Power,
+    );
+    let min_of = |scene: &Scene, settings: &RenderSettings| match build_cache(scene, settings)
+        .config()
+        .spacing
+        .limits
+    {
+        SpacingLimits::Pixels { min, .. } => min,
+        SpacingLimits::World { .. } => panic!("pixel limits expected"),
+    };
+    let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
+    let default_min = match s.cache.spacing.limits {
+        SpacingLimits::Pixels { min, .. } => min,
+        SpacingLimits::World { .. } => panic!("pixel limits by default"),
+    };
+    assert!(SKY_MIN_PIXELS < default_min);
+    assert_eq!(
+        min_of(&courtyard, &s),
+        SKY_MIN_PIXELS,
+        "a sky: in the records"
+    );
+    assert_eq!(min_of(&scene(), &s), default_min, "no sky");
+    s.sky_in_cache = Some(false);
+    assert_eq!(
+        min_of(&courtyard, &s),
+        default_min,
+        "the sky as direct light"
+    );
+    s.sky_in_cache = None;
+    s.cache.sky_min_pixels = None;
+    assert_eq!(min_of(&courtyard, &s), default_min, "an explicit Rmin");
+}

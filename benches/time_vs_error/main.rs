@@ -12,14 +12,18 @@
 //!
 //! Prints a table (method, settings, wall s, records, relative RMSE of the indirect and of
 //! the full image; for the indirect image also the bias mean(x)/mean(ref) − 1, the share of
-//! the squared error in the worst 1 % of the pixels and the relative RMSE after a 9 × 9 box
+//! the squared error in the worst 1 % of the pixels — and how much of that sits where the
+//! reference, not the render, is the local outlier — and the relative RMSE after a 9 × 9 box
 //! blur of the signed difference, see [`metrics`]), ablations at equal record count, the
 //! record counts of the first-pass orders, the Hessian against the split sphere at equal
 //! records, writes the table as CSV and a log-log plot under `target/time_vs_error/`, and
 //! prints `equal-error speedup vs path tracing: <X>x`: the time path tracing needs (from a
 //! c/√t fit of its points) to reach the indirect error of the most accurate cache run,
 //! divided by that run's time; then `whole-image equal-error speedup vs path tracing: <X>x`,
-//! the same for the full image and the cache run with the lowest full-image error. Both fits
+//! the same for the full image and the cache run with the lowest full-image error. In a
+//! scene with a sky every cache run is repeated with the sky in the records (`ic+sky`, the
+//! tracer's default there): its indirect columns stay empty, since its cache term holds the
+//! direct sky light too, and the whole-image line takes the best run of either kind. Both fits
 //! are checked against log-log interpolation between the measured path points (printed
 //! beside them). The run ends with `<scene> bias: <X>%` (the cache run whose bias is largest
 //! in magnitude) and `<scene> equal-error speedup vs path tracing: <X>x` (the indirect one).
@@ -36,14 +40,14 @@
 //! More options: `--width W --height H`, `--reference-spp N`, `--runs a:M:N:rls[:a2[:ls]],…`
 //! (the cache runs: accuracy, hemisphere cells, light samples per record ray, accuracy of a
 //! secondary cache for record rays, light samples per pixel at the primary hit), `--multiplier
-//! m` (second pass), `--study a:M:N:rls[:a2]`
+//! m` (second pass), `--seed N` (of the cache runs), `--study a:M:N:rls[:a2]`
 //! (the setting the ablations and the Hessian comparison start from), `--no-ablations`,
 //! `--no-hessian`. For studies, the environment variable `TIME_VS_ERROR_VARIANT` switches
 //! heuristics in every cache run (`nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,
 //! `mult1`, `hat`, `ward`, `hessian`; `cap150`: R' from 1.5 to 150 px, the regime of
-//! Schwarzhaupt et al.; `skycache`: the records carry the sky, so only the whole-image columns
-//! compare; comma-separated) and `TIME_VS_ERROR_DUMP` writes the best run's and the
-//! reference's indirect images as raw `f32` next to the CSV.
+//! Schwarzhaupt et al.; `rminX`: Rmin of X pixels; `fixedls`: the same light samples at every pixel;
+//! comma-separated) and `TIME_VS_ERROR_DUMP` writes the best run's and the
+//! reference's indirect and full images as raw `f32` next to the CSV.
 
 #[path = "../../examples/render/tracer/mod.rs"]
 mod tracer;
@@ -64,7 +68,8 @@ use irradiance_cache::record::GradientTerms;
 use irradiance_cache::glam::Vec3;
 use metrics::{
     Reference, bias, bias_noise, blurred_relative_rmse, errors, fit_inverse_sqrt,
-    interpolated_time, reference_noise, worst_percent_share,
+    interpolated_time, noise_worst_percent_share, reference_noise, reference_spike_share,
+    worst_percent_share,
 };
 use tracer::camera::{Camera, CameraPose};
 use tracer::light::LightSelection;
@@ -137,6 +142,9 @@ struct Options {
     hessian: bool,
     /// Second-pass multiplier of the cache runs (`None`: the library's default).
     multiplier: Option<f32>,
+    /// Seed of the cache runs (`None`: the tracer's default), to tell a run's noise from a
+    /// bias.
+    seed: Option<u64>,
     /// The setting the ablations and the Hessian comparison start from (`None`: the
     /// built-in low-noise baseline).
     study: Option<CacheRun>,
@@ -153,6 +161,7 @@ impl Options {
         let mut hessian = true;
         let mut runs = None;
         let mut multiplier = None;
+        let mut seed = None;
         let mut study = None;
         let (mut eye, mut target, mut up, mut fov) = (None, None, None, None);
         while let Some(arg) = args.next() {
@@ -169,6 +178,7 @@ impl Options {
                 "--fov" => fov = Some(parse(&value("--fov")?)?),
                 "--no-ablations" => ablations = false,
                 "--no-hessian" => hessian = false,
+                "--seed" => seed = Some(parse(&value("--seed")?)?),
                 "--runs" => runs = Some(parse_runs(&value("--runs")?)?),
                 "--multiplier" => multiplier = Some(parse(&value("--multiplier")?)?),
                 "--study" => match parse_runs(&value("--study")?)?.as_slice() {
@@ -204,7 +214,9 @@ impl Options {
                     cache_run(0.2, 16, 50, 1, 0.3),
                     cache_run(0.15, 24, 75, 2, 0.2),
                     cache_run(0.1, 32, 100, 4, 0.15).with_pixel_light_samples(256),
-                    cache_run(0.07, 48, 150, 4, 0.1).with_pixel_light_samples(256),
+                    // Once the indirect error is this low, the direct light rules the whole
+                    // image: 1024 light samples for the most accurate run.
+                    cache_run(0.07, 48, 150, 4, 0.1).with_pixel_light_samples(1024),
                 ]
             }
         });
@@ -229,6 +241,7 @@ impl Options {
             ablations,
             hessian,
             multiplier,
+            seed,
             study,
             out: PathBuf::from(
                 std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()),
@@ -345,9 +358,14 @@ struct Run {
     bias: f64,
     /// Share of the indirect squared error in the worst 1 % of the pixels.
     worst: f64,
+    /// Of that, the share in pixels where the reference is the local outlier.
+    reference_spikes: f64,
     /// Relative RMSE of the blurred indirect difference.
     blurred: f64,
 }
+
+/// The method name of a cache run whose records carry the sky (scenes with a sky only).
+const SKY_RUN: &str = "ic+sky";
 
 /// Radius of the box blur of the low-frequency error, pixels (a 9 × 9 window).
 const BLUR_RADIUS: u32 = 4;
@@ -370,6 +388,7 @@ fn measure(
         full,
         bias: bias(&output.indirect, r),
         worst: worst_percent_share(&output.indirect, r),
+        reference_spikes: reference_spike_share(&output.indirect, r),
         blurred: blurred_relative_rmse(
             &output.indirect,
             r,
@@ -414,12 +433,11 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
     s.cache.azimuthal_cells = azimuthal;
     s.cache.record_light_samples = light_samples;
     // The indirect image is comparable with path tracing's only while the sky stays direct
-    // light (the `skycache` variant puts it in the records, for whole-image studies).
+    // light; scenes with a sky repeat each run with the sky in the records ([`SKY_RUN`]).
     s.sky_in_cache = Some(false);
     if let Ok(t) = std::env::var("TIME_VS_ERROR_VARIANT") {
         for t in t.split(',') {
             match t {
-                "skycache" => s.sky_in_cache = Some(true),
                 // Schwarzhaupt et al.'s regime: footprints from 1.5 up to 150 pixels.
                 "cap150" => {
                     s.cache.spacing.limits = SpacingLimits::Pixels {
@@ -427,6 +445,18 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
                         max: 150.0,
                     }
                 }
+                // rminX: Rmin of X pixels (the default is 7.5).
+                rmin if rmin.starts_with("rmin") => {
+                    match (rmin[4..].parse(), s.cache.spacing.limits) {
+                        (Ok(min), SpacingLimits::Pixels { max, .. }) => {
+                            s.cache.spacing.limits = SpacingLimits::Pixels { min, max }
+                        }
+                        _ => eprintln!(
+                            "TIME_VS_ERROR_VARIANT: '{rmin}' needs pixel limits and a number"
+                        ),
+                    }
+                }
+                "fixedls" => s.adaptive_light_samples = false,
                 "nograd" => s.cache.gradients = GradientTerms::NONE,
                 "norot" => s.cache.gradients.rotational = false,
                 "notrans" => s.cache.gradients.translational = false,
@@ -530,11 +560,13 @@ fn run(options: &Options) -> Result<(), String> {
     let reference = reference::get(&options.out, &scene, &camera, options.reference_spp);
     println!(
         "reference: {} spp; own noise {:.3}% (indirect), {:.3}% (full), subtracted below; \
-         its uncertainty on the bias ±{:.3}%",
+         its uncertainty on the bias ±{:.3}%; its noisiest 1 % of pixels hold {:.1}% of its \
+         indirect noise (a perfect render's worst-1 % share is at least that)",
         reference.spp,
         100.0 * reference_noise(&reference.indirect, &reference.indirect_variance),
         100.0 * reference_noise(&reference.full, &reference.full_variance),
-        100.0 * bias_noise(&reference.indirect, &reference.indirect_variance)
+        100.0 * bias_noise(&reference.indirect, &reference.indirect_variance),
+        100.0 * noise_worst_percent_share(&reference.indirect_variance)
     );
 
     let mut runs = Vec::new();
@@ -544,17 +576,41 @@ fn run(options: &Options) -> Result<(), String> {
         print_run(runs.last().unwrap());
     }
     let mut best_output: Option<(f64, RenderOutput)> = None;
+    let mut best_full_image: Option<(f64, tracer::image::Image)> = None;
     for r in &options.cache_runs {
         let mut settings = settings_for(r);
         if let Some(multiplier) = options.multiplier {
             settings.cache.second_pass_multiplier = multiplier;
         }
+        if let Some(seed) = options.seed {
+            settings.seed = seed;
+        }
         let out = render(&scene, &camera, &settings);
         runs.push(measure("ic", describe(&settings), &out, &reference));
         print_run(runs.last().unwrap());
-        let error = runs.last().unwrap().indirect;
+        let (error, full_error) = (runs.last().unwrap().indirect, runs.last().unwrap().full);
+        if best_full_image
+            .as_ref()
+            .is_none_or(|(e, _)| full_error < *e)
+        {
+            best_full_image = Some((full_error, out.image.clone()));
+        }
         if best_output.as_ref().is_none_or(|(e, _)| error < *e) {
             best_output = Some((error, out));
+        }
+        if scene.features().sky {
+            // The tracer's default for a sky: the records carry it. Only the full image
+            // compares (the cache's term then holds direct sky light too).
+            settings.sky_in_cache = Some(true);
+            let out = render(&scene, &camera, &settings);
+            let mut run = measure(SKY_RUN, describe(&settings), &out, &reference);
+            (run.indirect, run.bias, run.blurred) = (f64::NAN, f64::NAN, f64::NAN);
+            (run.worst, run.reference_spikes) = (f64::NAN, f64::NAN);
+            if best_full_image.as_ref().is_none_or(|(e, _)| run.full < *e) {
+                best_full_image = Some((run.full, out.image));
+            }
+            print_run(&run);
+            runs.push(run);
         }
     }
 
@@ -579,22 +635,23 @@ fn run(options: &Options) -> Result<(), String> {
     let _ = writeln!(
         table,
         "\n| method | settings | wall s | records | rel. RMSE indirect | rel. RMSE full | \
-         bias indirect | worst 1 % share | blurred indirect |"
+         bias indirect | worst 1 % share | of it, reference spikes | blurred indirect |"
     );
-    let _ = writeln!(table, "|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(table, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in &runs {
         let _ = writeln!(
             table,
-            "| {} | {} | {:.2} | {} | {:.3}% | {:.3}% | {:+.2}% | {:.1}% | {:.3}% |",
+            "| {} | {} | {:.2} | {} | {} | {:.3}% | {} | {} | {} | {} |",
             r.method,
             r.settings,
             r.seconds,
             r.records,
-            100.0 * r.indirect,
+            percent(r.indirect, 3, false),
             100.0 * r.full,
-            100.0 * r.bias,
-            100.0 * r.worst,
-            100.0 * r.blurred
+            percent(r.bias, 2, true),
+            percent(r.worst, 1, false),
+            percent(r.reference_spikes, 0, false),
+            percent(r.blurred, 3, false)
         );
     }
     print!("{table}{extra}");
@@ -609,12 +666,12 @@ fn run(options: &Options) -> Result<(), String> {
     );
     let mut csv = String::from(
         "method,settings,wall_s,records,rel_rmse_indirect,rel_rmse_full,bias_indirect,\
-         worst1_share_indirect,blurred_rel_rmse_indirect\n",
+         worst1_share_indirect,worst1_reference_spikes,blurred_rel_rmse_indirect\n",
     );
     for r in &runs {
         let _ = writeln!(
             csv,
-            "{},{},{:.4},{},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            "{},{},{:.4},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
             r.method,
             r.settings,
             r.seconds,
@@ -623,6 +680,7 @@ fn run(options: &Options) -> Result<(), String> {
             r.full,
             r.bias,
             r.worst,
+            r.reference_spikes,
             r.blurred
         );
     }
@@ -636,6 +694,11 @@ fn run(options: &Options) -> Result<(), String> {
         .collect();
     let c = fit_inverse_sqrt(&path_points);
     let main_cache: Vec<&Run> = runs.iter().filter(|r| r.method == "ic").collect();
+    // The whole image: every cache run, the sky's ones too.
+    let whole_image_cache: Vec<&Run> = runs
+        .iter()
+        .filter(|r| r.method == "ic" || r.method == SKY_RUN)
+        .collect();
     let best = main_cache
         .iter()
         .copied()
@@ -651,7 +714,7 @@ fn run(options: &Options) -> Result<(), String> {
         .map(|r| (r.seconds, r.full))
         .collect();
     let c_full = fit_inverse_sqrt(&path_full);
-    let best_full = main_cache
+    let best_full = whole_image_cache
         .iter()
         .copied()
         .filter(|r| r.full > 0.0)
@@ -700,7 +763,12 @@ fn run(options: &Options) -> Result<(), String> {
             })
             .collect()
     };
-    let series = [
+    let sky_runs: Vec<(f64, f64)> = runs
+        .iter()
+        .filter(|r| r.method == SKY_RUN)
+        .map(|r| (r.seconds, r.full))
+        .collect();
+    let mut series = vec![
         plot::Series {
             label: "path tracing: c/√t fit",
             points: fit.clone(),
@@ -745,6 +813,14 @@ fn run(options: &Options) -> Result<(), String> {
             line: false,
         },
     ];
+    if !sky_runs.is_empty() {
+        series.push(plot::Series {
+            label: "irradiance cache, sky in the records (full image)",
+            points: sky_runs,
+            color: plotters::style::RGBColor(40, 160, 90),
+            line: false,
+        });
+    }
     let plot_path = options.out.join(format!("{stem}.png"));
     if let Some((_, out)) = &best_output {
         let error_path = options.out.join(format!("{stem}-error.png"));
@@ -757,8 +833,16 @@ fn run(options: &Options) -> Result<(), String> {
             error_path.display()
         );
         if std::env::var_os("TIME_VS_ERROR_DUMP").is_some() {
-            // Raw little-endian f32 RGB of the best run's and the reference's indirect image.
-            for (name, image) in [("best", &out.indirect), ("reference", &reference.indirect)] {
+            // Raw little-endian f32 RGB of the best run's and the reference's images.
+            for (name, image) in [
+                ("best-indirect", &out.indirect),
+                ("reference-indirect", &reference.indirect),
+                (
+                    "best-full",
+                    &best_full_image.as_ref().expect("a cache run").1,
+                ),
+                ("reference-full", &reference.full),
+            ] {
                 let mut bytes = Vec::new();
                 for y in 0..image.height {
                     for x in 0..image.width {
@@ -767,7 +851,7 @@ fn run(options: &Options) -> Result<(), String> {
                         }
                     }
                 }
-                let path = options.out.join(format!("{stem}-{name}-indirect.f32"));
+                let path = options.out.join(format!("{stem}-{name}.f32"));
                 std::fs::write(&path, bytes).map_err(|e| e.to_string())?;
             }
         }
@@ -816,18 +900,29 @@ fn run(options: &Options) -> Result<(), String> {
 
 fn print_run(r: &Run) {
     println!(
-        "  {:5} {:28} {:8.2} s {:7} records  indirect {:7.3}%  full {:7.3}%  bias {:+.2}%  \
-         worst 1% {:5.1}%  blurred {:6.3}%",
+        "  {:5} {:28} {:8.2} s {:7} records  indirect {:>8}  full {:7.3}%  bias {:>6}  \
+         worst 1% {:>6} (ref. spikes {:>4})  blurred {:>7}",
         r.method,
         r.settings,
         r.seconds,
         r.records,
-        100.0 * r.indirect,
+        percent(r.indirect, 3, false),
         100.0 * r.full,
-        100.0 * r.bias,
-        100.0 * r.worst,
-        100.0 * r.blurred
+        percent(r.bias, 2, true),
+        percent(r.worst, 1, false),
+        percent(r.reference_spikes, 0, false),
+        percent(r.blurred, 3, false)
     );
+}
+
+/// `x` as a percentage with `decimals` (and a sign if `signed`); "–" for a figure a run does
+/// not have (NaN: the indirect columns of a [`SKY_RUN`]).
+fn percent(x: f64, decimals: usize, signed: bool) -> String {
+    match (x.is_nan(), signed) {
+        (true, _) => "–".to_owned(),
+        (false, true) => format!("{:+.decimals$}%", 100.0 * x),
+        (false, false) => format!("{:.decimals$}%", 100.0 * x),
+    }
 }
 
 /// The heuristics of the class switched one at a time from `base`, at its record count; and

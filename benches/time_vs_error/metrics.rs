@@ -93,6 +93,64 @@ pub fn worst_percent_share(image: &Image, reference: &Image) -> f64 {
     e[..worst].iter().sum::<f64>() / total
 }
 
+/// Of the squared error in the worst 1 % of the pixels (as [`worst_percent_share`] ranks
+/// them), the share in pixels where the *reference* is the local outlier: its luminance
+/// departs more from the mean of its eight neighbours than the render's does. Near 1, the
+/// worst pixels are the reference's own fireflies rather than the render's blotches (a
+/// heuristic: a sharp edge the reference resolves and the render blurs counts too).
+pub fn reference_spike_share(image: &Image, reference: &Image) -> f64 {
+    let (w, h) = (reference.width as i64, reference.height as i64);
+    let luminance = |img: &Image, x: i64, y: i64| {
+        let c = img.get(x as u32, y as u32).as_dvec3();
+        c.x + c.y + c.z
+    };
+    let departure = |img: &Image, x: i64, y: i64| {
+        let (mut sum, mut n) = (0.0, 0.0);
+        for (dx, dy) in (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (dx, dy))) {
+            let (xx, yy) = (x + dx, y + dy);
+            if (dx, dy) != (0, 0) && (0..w).contains(&xx) && (0..h).contains(&yy) {
+                sum += luminance(img, xx, yy);
+                n += 1.0;
+            }
+        }
+        (luminance(img, x, y) - sum / n).abs()
+    };
+    let mut e: Vec<(f64, i64, i64)> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let d = image.get(x as u32, y as u32) - reference.get(x as u32, y as u32);
+            (d.as_dvec3().length_squared(), x, y)
+        })
+        .collect();
+    e.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+    let worst = &e[..e.len().div_ceil(100)];
+    let total: f64 = worst.iter().map(|p| p.0).sum();
+    if total <= 0.0 {
+        return 0.0;
+    }
+    let spikes: f64 = worst
+        .iter()
+        .filter(|&&(_, x, y)| departure(reference, x, y) > departure(image, x, y))
+        .map(|p| p.0)
+        .sum();
+    // + 0.0: a float sum of nothing is −0.0.
+    spikes / total + 0.0
+}
+
+/// The share of the reference's own noise (its variance of the mean, Σ_c Var) that its
+/// noisiest 1 % of the pixels carry. For a render much more accurate than the reference the
+/// squared difference is the reference's noise, so its [`worst_percent_share`] is at least
+/// this (more: the realised squares scatter around the variances).
+pub fn noise_worst_percent_share(variance: &[f64]) -> f64 {
+    let mut v: Vec<f64> = variance.chunks_exact(3).map(|c| c.iter().sum()).collect();
+    let total: f64 = v.iter().sum();
+    if total <= 0.0 {
+        return 0.0;
+    }
+    v.sort_unstable_by(|a, b| b.total_cmp(a));
+    v[..v.len().div_ceil(100)].iter().sum::<f64>() / total
+}
+
 /// Box-filters a per-pixel, per-channel field (RGB interleaved) of radius `r` (a
 /// (2r+1)² window, clipped at the borders), scaling each window's sum by `scale(n)` for n
 /// pixels in it.

@@ -175,6 +175,10 @@ struct Args {
     /// for path].
     #[arg(long)]
     light_samples: Option<u32>,
+    /// ic: from 128 light samples up, a pilot of a quarter of them sets how many more a
+    /// pixel takes (penumbrae more, lit walls fewer); off: the same count everywhere.
+    #[arg(long, value_enum, default_value_t = Switch::On)]
+    adaptive_light_samples: Switch,
     /// Glossy paths per pixel at the primary hit, ic only [default: 64].
     #[arg(long)]
     glossy_samples: Option<u32>,
@@ -212,7 +216,8 @@ struct Args {
     #[arg(long, value_enum)]
     spacing: Option<SpacingArg>,
     /// Rmin: fraction of the scene size (world) or projected pixels (pixels; the footprint
-    /// a·Rmin is a times that) [default: 0.005 / 7.5].
+    /// a·Rmin is a times that) [default: 0.005 / 7.5; 3 pixels when the records carry the
+    /// sky].
     #[arg(long)]
     rmin: Option<f32>,
     /// Rmax: fraction of the scene size (world) or projected pixels (pixels)
@@ -380,6 +385,7 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
     if let Some(n) = args.light_samples {
         s.light_samples = n;
     }
+    s.adaptive_light_samples = args.adaptive_light_samples.on();
     if let Some(n) = args.glossy_samples {
         s.glossy_samples = n;
     }
@@ -414,6 +420,10 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
         };
         let (SpacingLimits::Pixels { min, max } | SpacingLimits::World { min, max }) = base;
         let (min, max) = (args.rmin.unwrap_or(min), args.rmax.unwrap_or(max));
+        if args.rmin.is_some() {
+            // An explicit Rmin holds with the sky in the records too.
+            c.sky_min_pixels = None;
+        }
         c.spacing.limits = if pixels {
             SpacingLimits::Pixels { min, max }
         } else {

@@ -36,7 +36,7 @@ use irradiance_cache::{
 use super::light::Lights;
 use super::material::{Bsdf, BsdfSample, Lobes};
 use super::ray::{Hit, Ray};
-use super::sampling::{Kronecker, power_heuristic};
+use super::sampling::{Kronecker, luminance, power_heuristic};
 use super::scene::Scene;
 
 /// Radiance split into direct and indirect light.
@@ -141,6 +141,50 @@ impl PathStart {
     }
 }
 
+/// The spread σ/μ of one light sample at which [`Integrator::direct_adaptive`] takes its
+/// nominal count (¾ of the budget after the pilot): a penumbra takes more, a lit wall fewer.
+/// At 0.5 the Cornell box's pixels take 0.72 of the budget on average.
+pub const ADAPTIVE_SPREAD: f32 = 0.5;
+
+/// The smallest budget [`Integrator::direct_adaptive`] adapts: below it the pilot (a quarter
+/// of the budget) is too short to tell a penumbra from its own noise, and a fixed count of
+/// low-discrepancy samples does better (docs/benchmarks.md).
+pub const ADAPTIVE_MIN_BUDGET: u32 = 128;
+
+/// The light samples [`Integrator::direct_adaptive`] takes in all for a `budget` (at least
+/// [`ADAPTIVE_MIN_BUDGET`]) when its pilot of budget/4 samples measured `spread` = σ/μ:
+/// n = n₁ + ¾·budget · spread/[`ADAPTIVE_SPREAD`], clamped to \[n₁ + budget/8, 4·budget\].
+pub fn adaptive_sample_count(budget: u32, spread: f32) -> u32 {
+    let pilot = budget / 4;
+    // `max` also maps a NaN spread to 0: the minimum.
+    let more = ((budget - pilot) as f32 * spread.max(0.0) / ADAPTIVE_SPREAD)
+        .clamp((budget / 8) as f32, (4 * budget - pilot) as f32);
+    pilot + more.round() as u32
+}
+
+/// Where next-event estimation runs: the lights to sample, the hit and its BSDF, the lobes
+/// that MIS weighs against BSDF sampling, and the time.
+#[derive(Clone, Copy)]
+struct Nee<'s> {
+    lights: &'s Lights,
+    hit: &'s Hit,
+    bsdf: &'s Bsdf,
+    mis: BsdfStrategy,
+    time: f32,
+}
+
+impl<'s> Nee<'s> {
+    fn new(lights: &'s Lights, hit: &'s Hit, bsdf: &'s Bsdf, mis: BsdfStrategy, time: f32) -> Self {
+        Self {
+            lights,
+            hit,
+            bsdf,
+            mis,
+            time,
+        }
+    }
+}
+
 /// A path tracer over a scene: the machinery shared by both integrators.
 #[derive(Clone, Copy)]
 pub struct Integrator<'a> {
@@ -154,6 +198,9 @@ pub struct Integrator<'a> {
     /// next-event estimation ([`Scene::lights_without_sky_dome`]). A sky seen through an
     /// opening is smooth, expensive to sample per pixel and what a cache is good at.
     pub sky_in_cache: bool,
+    /// `ic`: the primary hit's light samples adapt to the spread of a pilot
+    /// ([`Integrator::direct_adaptive`]); off, every pixel takes the same count.
+    pub adaptive_light_samples: bool,
 }
 
 impl<'a> Integrator<'a> {
@@ -164,6 +211,7 @@ impl<'a> Integrator<'a> {
             max_depth,
             rr_depth,
             sky_in_cache: false,
+            adaptive_light_samples: false,
         }
     }
 
@@ -218,19 +266,20 @@ impl<'a> Integrator<'a> {
             let diffuse = Bsdf::new(material, normal, wo, Lobes::DIFFUSE);
             let direct_lights = &self.scene.lights_without_sky_dome;
             let mis = BsdfStrategy::PerLobe(Lobes::DIFFUSE);
-            out.direct += self.direct(direct_lights, hit, &diffuse, mis, time, n, rng);
+            let nee = Nee::new(direct_lights, hit, &diffuse, mis, time);
+            out.direct += self.primary_direct(nee, n, rng);
             out.direct += self.diffuse_emission(direct_lights, hit, &diffuse, time, n, rng);
             if bsdf.lobes().glossy {
                 let specular = Bsdf::new(material, normal, wo, Lobes::GLOSSY);
                 let mis = BsdfStrategy::PerLobe(if glossy { Lobes::GLOSSY } else { Lobes::NONE });
-                out.direct += self.direct(lights, hit, &specular, mis, time, n, rng);
+                out.direct += self.direct(Nee::new(lights, hit, &specular, mis, time), n, rng);
             }
         } else {
             let mis = BsdfStrategy::PerLobe(Lobes {
                 diffuse: true,
                 glossy,
             });
-            out.direct += self.direct(lights, hit, &bsdf, mis, time, n, rng);
+            out.direct += self.primary_direct(Nee::new(lights, hit, &bsdf, mis, time), n, rng);
             out.direct += self.diffuse_emission(lights, hit, &bsdf, time, n, rng);
         }
         if glossy {
@@ -281,7 +330,8 @@ impl<'a> Integrator<'a> {
         let glossy = bsdf.lobes().glossy;
         let mis = BsdfStrategy::PerLobe(if glossy { Lobes::GLOSSY } else { Lobes::NONE });
         let lights = &self.scene.lights;
-        let mut radiance = self.direct(lights, hit, &bsdf, mis, ray.time, light_samples, rng);
+        let nee = Nee::new(lights, hit, &bsdf, mis, ray.time);
+        let mut radiance = self.direct(nee, light_samples, rng);
         let glossy_sample = glossy.then(|| bsdf.sample(Lobes::GLOSSY, rng)).flatten();
         if let Some(s) = glossy_sample.filter(|s| s.direction.dot(hit.geometric_normal) > 0.0) {
             let start = PathStart::continuation(self.scene, hit, &s, ray.time, 2);
@@ -340,7 +390,11 @@ impl<'a> Integrator<'a> {
             }
             let light_samples = if at_start { start_light_samples } else { 1 };
             let mis = BsdfStrategy::Mixture(Lobes::ALL);
-            let nee = self.direct(lights, &hit, &bsdf, mis, ray.time, light_samples, rng);
+            let nee = self.direct(
+                Nee::new(lights, &hit, &bsdf, mis, ray.time),
+                light_samples,
+                rng,
+            );
             out.add(depth == 0, throughput * nee);
 
             let Some(s) = bsdf.sample(Lobes::ALL, rng) else {
@@ -423,32 +477,81 @@ impl<'a> Integrator<'a> {
         sum / samples as f32
     }
 
-    /// Next-event estimation of `lights` at `hit` with `samples` light samples, for every
-    /// lobe of `bsdf`.
+    /// Next-event estimation at a primary hit: [`Self::direct_adaptive`] or [`Self::direct`],
+    /// as [`Self::adaptive_light_samples`] says.
+    fn primary_direct(&self, nee: Nee<'_>, samples: u32, rng: &mut Pcg32) -> Vec3 {
+        if self.adaptive_light_samples {
+            self.direct_adaptive(nee, samples, rng)
+        } else {
+            self.direct(nee, samples, rng)
+        }
+    }
+
+    /// Next-event estimation with a sample count that follows the light's variance at the
+    /// point, for an average of about `budget` samples.
+    ///
+    /// Budgets below [`ADAPTIVE_MIN_BUDGET`] take the fixed count. A pilot of
+    /// n₁ = budget/4 samples gives the spread s = σ/μ of one sample's luminance.
+    /// A lit wall under a large emitter has s ≈ 0.3, a penumbra or a point beside several
+    /// emitters s ≈ 1–3, full shadow s = 0. The same low-discrepancy sequence then runs on to
+    /// n = n₁ + ¾·budget · s/[`ADAPTIVE_SPREAD`] samples, clamped to
+    /// \[n₁ + budget/8, 4·budget\], and the estimate is their mean. Strictly the count
+    /// depends on the pilot's values, so the mean is not exactly unbiased; on the Cornell box
+    /// its whole-image mean matches the fixed count's to 0.01 %.
+    fn direct_adaptive(&self, nee: Nee<'_>, budget: u32, rng: &mut Pcg32) -> Vec3 {
+        if budget < ADAPTIVE_MIN_BUDGET || nee.lights.is_empty() {
+            return self.direct(nee, budget, rng);
+        }
+        let sequence = Kronecker::<4>::new(rng);
+        let pilot = budget / 4;
+        let (sum, square_sum) = self.light_samples(nee, &sequence, 0..pilot);
+        let n1 = f64::from(pilot);
+        let mean = f64::from(luminance(sum)) / n1;
+        let spread = if mean > 0.0 {
+            (square_sum / n1 - mean * mean).max(0.0).sqrt() / mean
+        } else {
+            0.0
+        };
+        let n = adaptive_sample_count(budget, spread as f32);
+        let (rest, _) = self.light_samples(nee, &sequence, pilot..n);
+        (sum + rest) / n as f32
+    }
+
+    /// Next-event estimation of `nee.lights` at `nee.hit` with `samples` light samples, for
+    /// every lobe of `nee.bsdf`.
     ///
     /// The lobes that `mis` also samples by the BSDF are weighted by the power heuristic
     /// against that strategy's density; the others (e.g. the diffuse lobe of a record ray's
     /// hit, whose reflected light comes from a cache) get weight 1:
     /// L = Le · cos θ · (f_mis · w + f_rest) / p_light.
-    #[allow(clippy::too_many_arguments)]
-    fn direct(
-        &self,
-        lights: &Lights,
-        hit: &Hit,
-        bsdf: &Bsdf,
-        mis: BsdfStrategy,
-        time: f32,
-        samples: u32,
-        rng: &mut Pcg32,
-    ) -> Vec3 {
-        if lights.is_empty() || samples == 0 {
+    fn direct(&self, nee: Nee<'_>, samples: u32, rng: &mut Pcg32) -> Vec3 {
+        if nee.lights.is_empty() || samples == 0 {
             return Vec3::ZERO;
         }
-        let offset = &self.scene.offset;
         // Low-discrepancy light samples: any count is stratified over the lights' areas.
         let sequence = Kronecker::<4>::new(rng);
-        let mut sum = Vec3::ZERO;
-        for i in 0..samples {
+        let (sum, _) = self.light_samples(nee, &sequence, 0..samples);
+        sum / samples as f32
+    }
+
+    /// The sum of the light samples `range` of `sequence` (see [`Self::direct`]) and the
+    /// sum of their squared luminances.
+    fn light_samples(
+        &self,
+        nee: Nee<'_>,
+        sequence: &Kronecker<4>,
+        range: std::ops::Range<u32>,
+    ) -> (Vec3, f64) {
+        let Nee {
+            lights,
+            hit,
+            bsdf,
+            mis,
+            time,
+        } = nee;
+        let offset = &self.scene.offset;
+        let (mut sum, mut square_sum) = (Vec3::ZERO, 0.0f64);
+        for i in range {
             let Some(ls) = lights.sample_with(hit.position, bsdf.normal(), sequence.point(i))
             else {
                 continue;
@@ -484,9 +587,11 @@ impl<'a> Integrator<'a> {
                     }
                 }
             }
-            sum += ls.radiance * (f * (cos / ls.pdf));
+            let contribution = ls.radiance * (f * (cos / ls.pdf));
+            square_sum += f64::from(luminance(contribution)).powi(2);
+            sum += contribution;
         }
-        sum / samples as f32
+        (sum, square_sum)
     }
 }
 

@@ -23,7 +23,7 @@
 
 use std::time::{Duration, Instant};
 
-use irradiance_cache::config::{ErrorControl, SpacingConfig, Weighting};
+use irradiance_cache::config::{ErrorControl, SpacingConfig, SpacingLimits, Weighting};
 use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::passes::{PixelOrder, pixel_order};
 use irradiance_cache::persist::UserFingerprint;
@@ -95,7 +95,17 @@ pub struct CacheSettings {
     /// Shade the hits of record rays with a secondary cache ([`SecondarySettings`]);
     /// `None`: continue every record ray as a path.
     pub secondary: Option<SecondarySettings>,
+    /// Rmin in pixels when the records carry the sky (with pixel limits; `None`: the
+    /// limits as set). Direct sky light casts contact shadows at column feet, under ledges
+    /// and along door jambs that change several-fold within a pixel or two, where indirect
+    /// light is smooth: records must be allowed smaller there (see docs/tuning.md).
+    pub sky_min_pixels: Option<f32>,
 }
+
+/// The default [`CacheSettings::sky_min_pixels`]: 3 pixels against the library's 7.5. On the
+/// courtyard (128², sky in the records) it takes the whole image's error from 2.29 % to
+/// 1.75 % for 30 % more records (docs/benchmarks.md).
+pub const SKY_MIN_PIXELS: f32 = 3.0;
 
 /// The secondary cache for the hits of record rays ([`SecondaryCache`]).
 ///
@@ -145,6 +155,7 @@ impl Default for CacheSettings {
             readonly: false,
             record_light_samples: 1,
             secondary: None,
+            sky_min_pixels: Some(SKY_MIN_PIXELS),
         }
     }
 }
@@ -174,6 +185,9 @@ pub struct RenderSettings {
     /// scene has a sky). The indirect image then holds the cached term, Kd/π · E, dome
     /// included, so compare it with a path tracer's only with this off.
     pub sky_in_cache: Option<bool>,
+    /// `ic`: light samples at the primary hit follow a pilot's spread
+    /// ([`Integrator::direct_adaptive`]), `light_samples` on average.
+    pub adaptive_light_samples: bool,
     pub seed: u64,
     /// Tile edge in pixels for the image pass.
     pub tile_size: u32,
@@ -213,6 +227,7 @@ impl RenderSettings {
             glossy_samples: if ic { 64 } else { 0 },
             diffuse_only_records: None,
             sky_in_cache: None,
+            adaptive_light_samples: true,
             seed: 0,
             tile_size: 16,
             edge_spp_factor: 4,
@@ -337,11 +352,21 @@ pub fn render_with_cache(
 /// If the cache configuration is invalid (the CLI validates it first).
 pub fn build_cache(scene: &Scene, settings: &RenderSettings) -> IrradianceCache {
     let c = &settings.cache;
+    let mut spacing = c.spacing;
+    let sky_in_cache = settings.sky_in_cache.unwrap_or(scene.features().sky);
+    if let (true, Some(sky_min), SpacingLimits::Pixels { min, max }) =
+        (sky_in_cache, c.sky_min_pixels, spacing.limits)
+    {
+        spacing.limits = SpacingLimits::Pixels {
+            min: min.min(sky_min),
+            max,
+        };
+    }
     IrradianceCache::builder(scene.bounds)
         .accuracy(c.accuracy)
         .second_pass_multiplier(c.second_pass_multiplier)
         .gradients(c.gradients)
-        .spacing(c.spacing)
+        .spacing(spacing)
         .weighting(c.weighting)
         .build()
         .expect("invalid cache configuration")
@@ -449,6 +474,7 @@ impl<'a> Renderer<'a> {
             settings,
             integrator: Integrator {
                 sky_in_cache: features.sky_in_cache,
+                adaptive_light_samples: ic && settings.adaptive_light_samples,
                 ..Integrator::new(scene, settings.max_depth, settings.rr_depth)
             },
             cache,
