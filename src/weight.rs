@@ -81,8 +81,7 @@ pub fn is_in_front(record: &Record, point: &QueryPoint, accuracy: f32) -> bool {
     let offset = point.position - record.position;
     let tolerance = -IN_FRONT_TOLERANCE * record.footprint(accuracy);
     let d = 0.5 * offset.dot(point.normal + record.normal);
-    d < tolerance
-        && (point.geometric_normal.is_none() || offset.dot(point.surface_normal()) < tolerance)
+    d < tolerance && point.geometric_normal.is_none_or(|n| offset.dot(n) < tolerance)
 }
 
 /// The built-in weights' cheap rejections, run before anything else because most candidates

@@ -364,6 +364,16 @@ struct Run {
     blurred: f64,
 }
 
+/// The run of `cache` with the lowest positive `error` (the indirect or the full image's).
+fn most_accurate<'r>(cache: &[&'r Run], error: fn(&Run) -> f64) -> Result<&'r Run, &'static str> {
+    cache
+        .iter()
+        .copied()
+        .filter(|r| error(r) > 0.0)
+        .min_by(|a, b| error(a).total_cmp(&error(b)))
+        .ok_or("no cache run")
+}
+
 /// The method name of a cache run whose records carry the sky (scenes with a sky only).
 const SKY_RUN: &str = "ic+sky";
 
@@ -576,7 +586,15 @@ fn run(options: &Options) -> Result<(), String> {
         print_run(runs.last().unwrap());
     }
     let mut best_output: Option<(f64, RenderOutput)> = None;
+    // The full image of the run with the lowest full-image error, kept only to be dumped.
+    let dump = std::env::var_os("TIME_VS_ERROR_DUMP").is_some();
     let mut best_full_image: Option<(f64, tracer::image::Image)> = None;
+    let mut keep_if_best = |error: f64, image: &tracer::image::Image| {
+        if dump && best_full_image.as_ref().is_none_or(|(e, _)| error < *e) {
+            best_full_image = Some((error, image.clone()));
+        }
+    };
+    let sky = scene.features().sky;
     for r in &options.cache_runs {
         let mut settings = settings_for(r);
         if let Some(multiplier) = options.multiplier {
@@ -589,16 +607,11 @@ fn run(options: &Options) -> Result<(), String> {
         runs.push(measure("ic", describe(&settings), &out, &reference));
         print_run(runs.last().unwrap());
         let (error, full_error) = (runs.last().unwrap().indirect, runs.last().unwrap().full);
-        if best_full_image
-            .as_ref()
-            .is_none_or(|(e, _)| full_error < *e)
-        {
-            best_full_image = Some((full_error, out.image.clone()));
-        }
+        keep_if_best(full_error, &out.image);
         if best_output.as_ref().is_none_or(|(e, _)| error < *e) {
             best_output = Some((error, out));
         }
-        if scene.features().sky {
+        if sky {
             // The tracer's default for a sky: the records carry it. Only the full image
             // compares (the cache's term then holds direct sky light too).
             settings.sky_in_cache = Some(true);
@@ -606,9 +619,7 @@ fn run(options: &Options) -> Result<(), String> {
             let mut run = measure(SKY_RUN, describe(&settings), &out, &reference);
             (run.indirect, run.bias, run.blurred) = (f64::NAN, f64::NAN, f64::NAN);
             (run.worst, run.reference_spikes) = (f64::NAN, f64::NAN);
-            if best_full_image.as_ref().is_none_or(|(e, _)| run.full < *e) {
-                best_full_image = Some((run.full, out.image));
-            }
+            keep_if_best(run.full, &out.image);
             print_run(&run);
             runs.push(run);
         }
@@ -687,11 +698,15 @@ fn run(options: &Options) -> Result<(), String> {
     let csv_path = options.out.join(format!("{stem}.csv"));
     std::fs::write(&csv_path, csv).map_err(|e| e.to_string())?;
 
-    let path_points: Vec<(f64, f64)> = runs
-        .iter()
-        .filter(|r| r.method == "path")
-        .map(|r| (r.seconds, r.indirect))
-        .collect();
+    // Path tracing's (seconds, error) points for one error measure: the indirect or the full
+    // image's.
+    let path_curve = |error: fn(&Run) -> f64| -> Vec<(f64, f64)> {
+        runs.iter()
+            .filter(|r| r.method == "path")
+            .map(|r| (r.seconds, error(r)))
+            .collect()
+    };
+    let path_points = path_curve(|r| r.indirect);
     let c = fit_inverse_sqrt(&path_points);
     let main_cache: Vec<&Run> = runs.iter().filter(|r| r.method == "ic").collect();
     // The whole image: every cache run, the sky's ones too.
@@ -699,27 +714,13 @@ fn run(options: &Options) -> Result<(), String> {
         .iter()
         .filter(|r| r.method == "ic" || r.method == SKY_RUN)
         .collect();
-    let best = main_cache
-        .iter()
-        .copied()
-        .filter(|r| r.indirect > 0.0)
-        .min_by(|a, b| a.indirect.total_cmp(&b.indirect))
-        .ok_or("no cache run")?;
+    let best = most_accurate(&main_cache, |r| r.indirect)?;
     let path_time = (c / best.indirect).powi(2);
     let speedup = path_time / best.seconds;
     // The whole image: the cache run with the lowest full-image error, path tracing's own fit.
-    let path_full: Vec<(f64, f64)> = runs
-        .iter()
-        .filter(|r| r.method == "path")
-        .map(|r| (r.seconds, r.full))
-        .collect();
+    let path_full = path_curve(|r| r.full);
     let c_full = fit_inverse_sqrt(&path_full);
-    let best_full = whole_image_cache
-        .iter()
-        .copied()
-        .filter(|r| r.full > 0.0)
-        .min_by(|a, b| a.full.total_cmp(&b.full))
-        .ok_or("no cache run")?;
+    let best_full = most_accurate(&whole_image_cache, |r| r.full)?;
     let path_time_full = (c_full / best_full.full).powi(2);
     let speedup_full = path_time_full / best_full.seconds;
     let check = |points: &[(f64, f64)], error: f64, fit_time: f64, seconds: f64| {
@@ -792,11 +793,7 @@ fn run(options: &Options) -> Result<(), String> {
         },
         plot::Series {
             label: "path tracing (full image)",
-            points: runs
-                .iter()
-                .filter(|r| r.method == "path")
-                .map(|r| (r.seconds, r.full))
-                .collect(),
+            points: path_full.clone(),
             color: plotters::style::RGBColor(120, 170, 230),
             line: false,
         },
@@ -832,7 +829,7 @@ fn run(options: &Options) -> Result<(), String> {
             "wrote {} (indirect error of the best cache run)",
             error_path.display()
         );
-        if std::env::var_os("TIME_VS_ERROR_DUMP").is_some() {
+        if dump {
             // Raw little-endian f32 RGB of the best run's and the reference's images.
             for (name, image) in [
                 ("best-indirect", &out.indirect),

@@ -75,22 +75,41 @@ pub fn bias_noise(reference: &Image, variance: &[f64]) -> f64 {
     variance.iter().sum::<f64>().sqrt() / n / reference.mean().max(1e-30)
 }
 
-/// Share of the squared error Σ_c (x − ref)² that the worst 1 % of the pixels carry (raw:
-/// the reference's noise is not subtracted, which pulls the share towards 1 %).
-pub fn worst_percent_share(image: &Image, reference: &Image) -> f64 {
-    let mut e: Vec<f64> = image
+/// Σ_c (x − ref)² of every pixel, in the images' pixel order.
+fn squared_errors(image: &Image, reference: &Image) -> Vec<f64> {
+    image
         .pixels
         .iter()
         .zip(&reference.pixels)
         .map(|(a, b)| (*a - *b).as_dvec3().length_squared())
-        .collect();
-    let total: f64 = e.iter().sum();
+        .collect()
+}
+
+/// The indices of the largest 1 % of `values` (at least one), largest first.
+fn worst_percent(values: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_unstable_by(|&a, &b| values[b].total_cmp(&values[a]));
+    order.truncate(values.len().div_ceil(100));
+    order
+}
+
+/// The share of Σ `values` that their largest 1 % hold; 0 if the sum is not positive.
+fn worst_percent_of(values: &[f64]) -> f64 {
+    let total: f64 = values.iter().sum();
     if total <= 0.0 {
         return 0.0;
     }
-    e.sort_unstable_by(|a, b| b.total_cmp(a));
-    let worst = e.len().div_ceil(100);
-    e[..worst].iter().sum::<f64>() / total
+    worst_percent(values)
+        .iter()
+        .map(|&i| values[i])
+        .sum::<f64>()
+        / total
+}
+
+/// Share of the squared error Σ_c (x − ref)² that the worst 1 % of the pixels carry (raw:
+/// the reference's noise is not subtracted, which pulls the share towards 1 %).
+pub fn worst_percent_share(image: &Image, reference: &Image) -> f64 {
+    worst_percent_of(&squared_errors(image, reference))
 }
 
 /// Of the squared error in the worst 1 % of the pixels (as [`worst_percent_share`] ranks
@@ -115,23 +134,19 @@ pub fn reference_spike_share(image: &Image, reference: &Image) -> f64 {
         }
         (luminance(img, x, y) - sum / n).abs()
     };
-    let mut e: Vec<(f64, i64, i64)> = (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let d = image.get(x as u32, y as u32) - reference.get(x as u32, y as u32);
-            (d.as_dvec3().length_squared(), x, y)
-        })
-        .collect();
-    e.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
-    let worst = &e[..e.len().div_ceil(100)];
-    let total: f64 = worst.iter().map(|p| p.0).sum();
+    let e = squared_errors(image, reference);
+    let worst = worst_percent(&e);
+    let total: f64 = worst.iter().map(|&i| e[i]).sum();
     if total <= 0.0 {
         return 0.0;
     }
     let spikes: f64 = worst
         .iter()
-        .filter(|&&(_, x, y)| departure(reference, x, y) > departure(image, x, y))
-        .map(|p| p.0)
+        .filter(|&&i| {
+            let (x, y) = (i as i64 % w, i as i64 / w);
+            departure(reference, x, y) > departure(image, x, y)
+        })
+        .map(|&i| e[i])
         .sum();
     // + 0.0: a float sum of nothing is −0.0.
     spikes / total + 0.0
@@ -142,13 +157,8 @@ pub fn reference_spike_share(image: &Image, reference: &Image) -> f64 {
 /// squared difference is the reference's noise, so its [`worst_percent_share`] is at least
 /// this (more: the realised squares scatter around the variances).
 pub fn noise_worst_percent_share(variance: &[f64]) -> f64 {
-    let mut v: Vec<f64> = variance.chunks_exact(3).map(|c| c.iter().sum()).collect();
-    let total: f64 = v.iter().sum();
-    if total <= 0.0 {
-        return 0.0;
-    }
-    v.sort_unstable_by(|a, b| b.total_cmp(a));
-    v[..v.len().div_ceil(100)].iter().sum::<f64>() / total
+    let per_pixel: Vec<f64> = variance.chunks_exact(3).map(|c| c.iter().sum()).collect();
+    worst_percent_of(&per_pixel)
 }
 
 /// Box-filters a per-pixel, per-channel field (RGB interleaved) of radius `r` (a
