@@ -42,7 +42,12 @@
 //! secondary cache for record rays, light samples per pixel at the primary hit), `--multiplier
 //! m` (second pass), `--seed N` (of the cache runs), `--study a:M:N:rls[:a2]`
 //! (the setting the ablations and the Hessian comparison start from), `--no-ablations`,
-//! `--no-hessian`. For studies, the environment variable `TIME_VS_ERROR_VARIANT` switches
+//! `--no-hessian`; for scenes whose reference noise rivals the cache's error (Veach Ajar),
+//! `--deep-spp N` renders the candidates for each cache run's worst 1 % of pixels again by
+//! path tracing at N spp, `--deep-stratified M,N` by stratified hemisphere sampling (purely
+//! diffuse scenes), `--deep-window x0,y0,x1,y1` adds every pixel of a window, and the
+//! worst-1 % share is measured with them ([`deep_check`]; cached per pixel under
+//! `target/time_vs_error/`). For studies, the environment variable `TIME_VS_ERROR_VARIANT` switches
 //! heuristics in every cache run (`nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,
 //! `mult1`, `hat`, `ward`, `hessian`; `cap150`: R' from 1.5 to 150 px, the regime of
 //! Schwarzhaupt et al.; `rminX`: Rmin of X pixels; `fixedls`: the same light samples at every pixel;
@@ -148,6 +153,14 @@ struct Options {
     /// The setting the ablations and the Hessian comparison start from (`None`: the
     /// built-in low-noise baseline).
     study: Option<CacheRun>,
+    /// Samples per pixel of the deep reference at the cache runs' worst-pixel candidates
+    /// (0: none), see [`deep_check`].
+    deep_spp: u32,
+    /// Hemisphere cells M × N of a second, stratified deep reference (see [`deep_check`]).
+    deep_stratified: Option<[u32; 2]>,
+    /// A window `[x0, y0, x1, y1)` the deep reference also covers, every pixel of it (to
+    /// see the structure of a render's error there).
+    deep_window: Option<[u32; 4]>,
     out: PathBuf,
 }
 
@@ -163,6 +176,9 @@ impl Options {
         let mut multiplier = None;
         let mut seed = None;
         let mut study = None;
+        let mut deep_spp = 0;
+        let mut deep_window = None;
+        let mut deep_stratified = None;
         let (mut eye, mut target, mut up, mut fov) = (None, None, None, None);
         while let Some(arg) = args.next() {
             let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
@@ -179,6 +195,17 @@ impl Options {
                 "--no-ablations" => ablations = false,
                 "--no-hessian" => hessian = false,
                 "--seed" => seed = Some(parse(&value("--seed")?)?),
+                "--deep-spp" => deep_spp = parse(&value("--deep-spp")?)?,
+                "--deep-stratified" => {
+                    deep_stratified = match parse_list(&value("--deep-stratified")?)?.as_slice() {
+                        &[m, n] => Some([m as u32, n as u32]),
+                        _ => return Err("--deep-stratified takes M,N".into()),
+                    }
+                }
+                "--deep-window" => match parse_list(&value("--deep-window")?)?.as_slice() {
+                    &[x0, y0, x1, y1] => deep_window = Some([x0, y0, x1, y1].map(|v| v as u32)),
+                    _ => return Err("--deep-window takes x0,y0,x1,y1".into()),
+                },
                 "--runs" => runs = Some(parse_runs(&value("--runs")?)?),
                 "--multiplier" => multiplier = Some(parse(&value("--multiplier")?)?),
                 "--study" => match parse_runs(&value("--study")?)?.as_slice() {
@@ -243,6 +270,9 @@ impl Options {
             multiplier,
             seed,
             study,
+            deep_spp,
+            deep_window,
+            deep_stratified,
             out: PathBuf::from(
                 std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()),
             )
@@ -595,6 +625,8 @@ fn run(options: &Options) -> Result<(), String> {
         }
     };
     let sky = scene.features().sky;
+    // The main cache runs' indirect images, for the deep check.
+    let mut cache_indirect: Vec<(String, tracer::image::Image)> = Vec::new();
     for r in &options.cache_runs {
         let mut settings = settings_for(r);
         if let Some(multiplier) = options.multiplier {
@@ -608,6 +640,9 @@ fn run(options: &Options) -> Result<(), String> {
         print_run(runs.last().unwrap());
         let (error, full_error) = (runs.last().unwrap().indirect, runs.last().unwrap().full);
         keep_if_best(full_error, &out.image);
+        if options.deep_spp > 0 || options.deep_stratified.is_some() {
+            cache_indirect.push((describe(&settings), out.indirect.clone()));
+        }
         if best_output.as_ref().is_none_or(|(e, _)| error < *e) {
             best_output = Some((error, out));
         }
@@ -663,6 +698,16 @@ fn run(options: &Options) -> Result<(), String> {
             percent(r.worst, 1, false),
             percent(r.reference_spikes, 0, false),
             percent(r.blurred, 3, false)
+        );
+    }
+    if options.deep_spp > 0 || options.deep_stratified.is_some() {
+        deep_check(
+            options,
+            &scene,
+            &camera,
+            &reference,
+            &cache_indirect,
+            &mut extra,
         );
     }
     print!("{table}{extra}");
@@ -893,6 +938,127 @@ fn run(options: &Options) -> Result<(), String> {
         scene.name
     );
     Ok(())
+}
+
+/// Each render's candidate share of pixels for the deep reference: its worst by the raw
+/// squared difference to the full reference.
+const DEEP_CANDIDATES: f64 = 0.04;
+
+/// The worst-1 % share against deep references (`--deep-spp`, `--deep-stratified`).
+/// Where the full reference's own noise rivals a render's error, its fireflies rule the raw
+/// ranking (Veach Ajar); the pixels that could be a render's worst, the top
+/// [`DEEP_CANDIDATES`] of each run by the raw ranking, are rendered again, by path tracing
+/// at `deep_spp` and/or by stratified hemisphere sampling ([`reference::DeepKind`]), and the
+/// share is measured with them ([`metrics::deep_worst_percent_share`]). With both, the two
+/// are checked against each other, and the pixels the stratified one ranks worst are also
+/// summed by the path-traced one: unbiased for them, a lower estimate of the share. The
+/// share is also given with half the candidates: if the two agree, the candidates did not
+/// cut the worst 1 % short.
+fn deep_check(
+    options: &Options,
+    scene: &Scene,
+    camera: &Camera,
+    reference: &Reference,
+    renders: &[(String, tracer::image::Image)],
+    out: &mut String,
+) {
+    use reference::DeepKind;
+    let images: Vec<&tracer::image::Image> = renders.iter().map(|(_, image)| image).collect();
+    let mut candidates = metrics::deep_candidates(&images, &reference.indirect, DEEP_CANDIDATES);
+    if let Some([x0, y0, x1, y1]) = options.deep_window {
+        let w = camera.width;
+        candidates.extend(
+            (y0..y1.min(camera.height))
+                .flat_map(|y| (x0..x1.min(w)).map(move |x| (y * w + x) as usize)),
+        );
+        candidates.sort_unstable();
+        candidates.dedup();
+    }
+    let half_pixels = metrics::deep_candidates(&images, &reference.indirect, DEEP_CANDIDATES / 2.0);
+    let mut kinds = Vec::new();
+    if options.deep_spp > 0 {
+        kinds.push(DeepKind::Path {
+            spp: options.deep_spp,
+        });
+    }
+    if let Some([polar, azimuthal]) = options.deep_stratified {
+        kinds.push(DeepKind::Stratified { polar, azimuthal });
+    }
+    let deep: Vec<metrics::DeepReference> = kinds
+        .iter()
+        .map(|&kind| reference::deep(&options.out, scene, camera, &candidates, kind))
+        .collect();
+    let mean = reference.indirect.mean().max(1e-30);
+    // Relative noise over the candidates: √(Σ Var / 3n) / mean of the reference.
+    let noise = |variance: &mut dyn Iterator<Item = f64>| {
+        (variance.sum::<f64>() / (3.0 * candidates.len().max(1) as f64)).sqrt() / mean
+    };
+    let _ = writeln!(
+        out,
+        "\ndeep check: {} candidate pixels (the worst {:.0} % of each cache run against the \
+         reference; {} with {:.0} %); the reference's noise there {:.2}%",
+        candidates.len(),
+        100.0 * DEEP_CANDIDATES,
+        half_pixels.len(),
+        50.0 * DEEP_CANDIDATES,
+        100.0
+            * noise(
+                &mut candidates
+                    .iter()
+                    .map(|&p| reference.indirect_variance[3 * p..3 * p + 3].iter().sum())
+            ),
+    );
+    for d in &deep {
+        let _ = writeln!(
+            out,
+            "  {}: noise {:.2}%, {:.0} s for the pixels not cached",
+            d.kind,
+            100.0 * noise(&mut d.variance.iter().copied()),
+            d.seconds
+        );
+    }
+    if let [path, stratified] = deep.as_slice() {
+        let (ratio, chi2) = metrics::deep_agreement(stratified, path);
+        let _ = writeln!(
+            out,
+            "  stratified / path-traced mean {ratio:.4}; mean squared difference over their \
+             variances {chi2:.2} (1 if they differ by their noise alone)"
+        );
+    }
+    let mut header = String::from("\n| method | settings |");
+    for d in &deep {
+        let _ = write!(
+            header,
+            " worst 1 %, {} | with half the candidates |",
+            d.kind
+        );
+    }
+    if deep.len() == 2 {
+        header.push_str(" picked by the stratified, summed by the path-traced |");
+    }
+    header.push_str(" raw |");
+    let columns = header.matches('|').count() - 1;
+    let _ = writeln!(out, "{header}\n|---|---|{}", "---:|".repeat(columns - 2));
+    let halves: Vec<metrics::DeepReference> =
+        deep.iter().map(|d| d.restricted_to(&half_pixels)).collect();
+    for (settings, image) in renders {
+        let mut row = format!("| ic | {settings} |");
+        for (d, h) in deep.iter().zip(&halves) {
+            let share = |d| metrics::deep_worst_percent_share(image, reference, d, d);
+            let _ = write!(
+                row,
+                " {:.1}% | {:.1}% |",
+                100.0 * share(d),
+                100.0 * share(h)
+            );
+        }
+        if let [path, stratified] = deep.as_slice() {
+            let cross = metrics::deep_worst_percent_share(image, reference, stratified, path);
+            let _ = write!(row, " {:.1}% |", 100.0 * cross);
+        }
+        let raw = worst_percent_share(image, &reference.indirect);
+        let _ = writeln!(out, "{row} {:.1}% |", 100.0 * raw);
+    }
 }
 
 fn print_run(r: &Run) {

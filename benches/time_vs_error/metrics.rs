@@ -25,6 +25,20 @@ pub struct Reference {
     pub seconds: f64,
 }
 
+/// A deeper reference at a few pixels (see [`deep_worst_percent_share`]).
+pub struct DeepReference {
+    /// Row-major pixel indices, ascending.
+    pub pixels: Vec<usize>,
+    /// The indirect image's mean at each of them.
+    pub indirect: Vec<irradiance_cache::glam::Vec3>,
+    /// Σ_c of the variance of that mean at each.
+    pub variance: Vec<f64>,
+    /// How it was rendered.
+    pub kind: super::reference::DeepKind,
+    /// Wall-clock seconds its pixels not cached took.
+    pub seconds: f64,
+}
+
 /// Mean squared difference over every channel of every pixel.
 fn mean_squared_difference(image: &Image, reference: &Image) -> f64 {
     let n = (3 * reference.width * reference.height) as f64;
@@ -87,9 +101,14 @@ fn squared_errors(image: &Image, reference: &Image) -> Vec<f64> {
 
 /// The indices of the largest 1 % of `values` (at least one), largest first.
 fn worst_percent(values: &[f64]) -> Vec<usize> {
+    worst_n(values, values.len().div_ceil(100))
+}
+
+/// The indices of the `n` largest `values`, largest first.
+fn worst_n(values: &[f64], n: usize) -> Vec<usize> {
     let mut order: Vec<usize> = (0..values.len()).collect();
     order.sort_unstable_by(|&a, &b| values[b].total_cmp(&values[a]));
-    order.truncate(values.len().div_ceil(100));
+    order.truncate(n);
     order
 }
 
@@ -150,6 +169,109 @@ pub fn reference_spike_share(image: &Image, reference: &Image) -> f64 {
         .sum();
     // + 0.0: a float sum of nothing is −0.0.
     spikes / total + 0.0
+}
+
+/// The candidates for the worst 1 % of several renders: for each image the `fraction` of
+/// the pixels with the largest squared difference to `reference` (its fireflies among them),
+/// united, ascending. A pixel whose true error is among a render's worst stays near the top
+/// of this ranking unless the reference's noise cancels it.
+pub fn deep_candidates(images: &[&Image], reference: &Image, fraction: f64) -> Vec<usize> {
+    let mut chosen = vec![false; reference.pixels.len()];
+    for image in images {
+        let e = squared_errors(image, reference);
+        let n = (fraction * e.len() as f64).ceil() as usize;
+        for i in worst_n(&e, n) {
+            chosen[i] = true;
+        }
+    }
+    (0..chosen.len()).filter(|&i| chosen[i]).collect()
+}
+
+impl DeepReference {
+    /// The part of it at `pixels` (a subset of its own, ascending).
+    pub fn restricted_to(&self, pixels: &[usize]) -> Self {
+        let (mut indirect, mut variance) = (Vec::new(), Vec::new());
+        let mut at = 0;
+        for &p in pixels {
+            while self.pixels[at] != p {
+                at += 1;
+            }
+            indirect.push(self.indirect[at]);
+            variance.push(self.variance[at]);
+        }
+        Self {
+            pixels: pixels.to_vec(),
+            indirect,
+            variance,
+            kind: self.kind,
+            seconds: self.seconds,
+        }
+    }
+}
+
+/// Σ_c (x − d)² − Σ_c Var(d) at each pixel of a deep reference: unbiased for the render's
+/// squared error there.
+fn deep_errors(image: &Image, deep: &DeepReference) -> Vec<f64> {
+    deep.pixels
+        .iter()
+        .zip(&deep.indirect)
+        .zip(&deep.variance)
+        .map(|((&p, d), v)| (image.pixels[p] - *d).as_dvec3().length_squared() - v)
+        .collect()
+}
+
+/// [`worst_percent_share`] with the reference's noise taken out. The total is the squared
+/// error with the full reference's noise subtracted, Σ_p Σ_c [(x − ref)² − Var(ref)]
+/// (unbiased, as in [`relative_rmse`]). The worst 1 % of all pixels is chosen among the
+/// deep pixels by `rank`'s estimate of each pixel's squared error and summed by `measure`'s
+/// (two deep references at the same pixels, or one twice). Picked and summed by the same
+/// one, its noise in the picked pixels counts as error: an upper estimate. Summed by an
+/// independent one, the sum is unbiased for the pixels picked, which carry at most the worst
+/// 1 %'s error: a lower estimate. (The candidates were chosen with the full reference, so
+/// its noise subtracted at the pixels left out would be biased low: not mixed in.)
+pub fn deep_worst_percent_share(
+    image: &Image,
+    reference: &Reference,
+    rank: &DeepReference,
+    measure: &DeepReference,
+) -> f64 {
+    assert_eq!(
+        rank.pixels, measure.pixels,
+        "deep references at different pixels"
+    );
+    let total: f64 = squared_errors(image, &reference.indirect)
+        .iter()
+        .sum::<f64>()
+        - reference.indirect_variance.iter().sum::<f64>();
+    let measured = deep_errors(image, measure);
+    let worst: f64 = worst_n(&deep_errors(image, rank), image.pixels.len().div_ceil(100))
+        .iter()
+        .map(|&k| measured[k])
+        .sum();
+    if total > 0.0 { worst / total } else { 0.0 }
+}
+
+/// How well two deep references at the same pixels agree: the ratio of their means, and the
+/// mean over the pixels of Σ_c (a − b)² / (Var a + Var b), ≈ 1 if they differ by their
+/// noise alone.
+pub fn deep_agreement(a: &DeepReference, b: &DeepReference) -> (f64, f64) {
+    let sum = |d: &DeepReference| {
+        d.indirect
+            .iter()
+            .map(|c| f64::from(c.element_sum()))
+            .sum::<f64>()
+    };
+    let chi2: f64 = a
+        .indirect
+        .iter()
+        .zip(&b.indirect)
+        .zip(a.variance.iter().zip(&b.variance))
+        .map(|((x, y), (vx, vy))| (*x - *y).as_dvec3().length_squared() / (vx + vy).max(1e-30))
+        .sum();
+    (
+        sum(a) / sum(b).max(1e-30),
+        chi2 / a.pixels.len().max(1) as f64,
+    )
 }
 
 /// The share of the reference's own noise (its variance of the mean, Σ_c Var) that its

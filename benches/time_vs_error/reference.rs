@@ -3,12 +3,19 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use irradiance_cache::glam::Vec3;
+use irradiance_cache::QueryPoint;
+use irradiance_cache::glam::{DVec3, Vec2, Vec3};
 use irradiance_cache::persist::UserFingerprint;
+use irradiance_cache::sampler::{HemisphereSampler, StratifiedParams, StratifiedSampler};
+use irradiance_cache::sampler::{Pcg32, mix64};
+use rayon::prelude::*;
+use std::f32::consts::FRAC_1_PI;
 
-use super::metrics::{BatchStatistics, Reference};
+use super::metrics::{BatchStatistics, DeepReference, Reference};
 use super::tracer::camera::Camera;
 use super::tracer::image::Image;
+use super::tracer::integrator::{Integrator, RecordCaster};
+use super::tracer::ray::Ray;
 use super::tracer::render::{IntegratorKind, RenderSettings, render};
 use super::tracer::scene::Scene;
 
@@ -57,14 +64,17 @@ fn key(scene: &Scene, camera: &Camera, spp: u32) -> u64 {
     f.finish()
 }
 
-fn path_for(dir: &Path, scene: &Scene, camera: &Camera, spp: u32) -> PathBuf {
-    let safe: String = scene
-        .name
-        .chars()
+/// The scene's name with everything but ASCII letters and digits replaced by `-`.
+fn file_safe(name: &str) -> String {
+    name.chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
-        .collect();
+        .collect()
+}
+
+fn path_for(dir: &Path, scene: &Scene, camera: &Camera, spp: u32) -> PathBuf {
     dir.join(format!(
-        "reference-{safe}-{}x{}-{spp}spp-{:016x}.bin",
+        "reference-{}-{}x{}-{spp}spp-{:016x}.bin",
+        file_safe(&scene.name),
         camera.width,
         camera.height,
         key(scene, camera, spp)
@@ -192,4 +202,254 @@ fn load(path: &Path, camera: &Camera) -> Option<Reference> {
         spp,
         seconds,
     })
+}
+
+/// Seed of the deep reference's streams, apart from the full reference's batches.
+const DEEP_SEED: u64 = 0xdee9_5eed;
+
+/// One pixel of the deep reference: the indirect image's mean and Σ_c of its variance.
+type DeepPixel = (Vec3, f64);
+
+/// How a deep reference estimates the indirect image at its pixels.
+#[derive(Clone, Copy, Debug)]
+pub enum DeepKind {
+    /// Path tracing through the pixel centre, `spp` samples in [`BATCHES`] batches.
+    Path { spp: u32 },
+    /// Kd/π · E at the pixel centre's hit, E by [`STRATIFIED_REPLICATES`] independent
+    /// stratified hemisphere grids of M × N rays, each ray continued as a path: the first
+    /// bounce, which carries most of the noise where hot spots beside a light are seen
+    /// through a gap (Veach Ajar), is stratified. The whole indirect term only in a purely
+    /// diffuse scene.
+    Stratified { polar: u32, azimuthal: u32 },
+}
+
+impl DeepKind {
+    /// Rays (path samples or hemisphere rays) per pixel.
+    pub fn samples(self) -> u32 {
+        match self {
+            Self::Path { spp } => (spp / BATCHES).max(1) * BATCHES,
+            Self::Stratified { polar, azimuthal } => STRATIFIED_REPLICATES * polar * azimuthal,
+        }
+    }
+}
+
+impl std::fmt::Display for DeepKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Path { .. } => write!(f, "path tracing, {} spp", self.samples()),
+            Self::Stratified { polar, azimuthal } => write!(
+                f,
+                "stratified, {STRATIFIED_REPLICATES} × {polar}×{azimuthal} rays"
+            ),
+        }
+    }
+}
+
+/// Independent replicates of a stratified deep reference, for its variance.
+pub const STRATIFIED_REPLICATES: u32 = 4;
+
+/// The deep reference at `pixels` (row-major indices, ascending), on streams independent
+/// of the full reference's. Each pixel's streams depend on the pixel alone, so one file per
+/// view and kind keeps every pixel rendered so far: only the pixels it lacks are rendered,
+/// and added to it.
+pub fn deep(
+    dir: &Path,
+    scene: &Scene,
+    camera: &Camera,
+    pixels: &[usize],
+    kind: DeepKind,
+) -> DeepReference {
+    let name = match kind {
+        DeepKind::Path { spp } => format!("{spp}spp"),
+        DeepKind::Stratified { polar, azimuthal } => format!("stratified-{polar}x{azimuthal}"),
+    };
+    let path = dir.join(format!(
+        "deep-{}-{}x{}-{name}-{:016x}.bin",
+        file_safe(&scene.name),
+        camera.width,
+        camera.height,
+        key(scene, camera, kind.samples())
+    ));
+    let total = (camera.width * camera.height) as usize;
+    let mut known = load_deep(&path, total);
+    let missing: Vec<usize> = pixels
+        .iter()
+        .copied()
+        .filter(|&p| known[p].is_none())
+        .collect();
+    println!(
+        "deep reference: {} ({kind}; {} of the {} pixels cached, {} to render)",
+        path.display(),
+        pixels.len() - missing.len(),
+        pixels.len(),
+        missing.len()
+    );
+    let start = Instant::now();
+    let estimates = match kind {
+        DeepKind::Path { .. } => render_deep(scene, camera, &missing, kind.samples() / BATCHES),
+        DeepKind::Stratified { polar, azimuthal } => {
+            render_stratified(scene, camera, &missing, polar, azimuthal)
+        }
+    };
+    for (p, estimate) in missing.iter().zip(estimates) {
+        known[*p] = Some(estimate);
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    if !missing.is_empty()
+        && let Err(e) = save_deep(&path, &known)
+    {
+        eprintln!("warning: could not cache the deep reference: {e}");
+    }
+    let (indirect, variance) = pixels
+        .iter()
+        .map(|&p| known[p].unwrap_or((Vec3::ZERO, 0.0)))
+        .unzip();
+    DeepReference {
+        pixels: pixels.to_vec(),
+        indirect,
+        variance,
+        kind,
+        seconds,
+    }
+}
+
+/// Mean and Σ_c of the unbiased variance of the mean of `k` estimates from their sum and
+/// sum of squares: (Σx² − K·x̄²) / (K (K − 1)).
+fn mean_and_variance(sum: DVec3, sum_squares: DVec3, k: f64) -> DeepPixel {
+    let mean = sum / k;
+    let variance = ((sum_squares - k * mean * mean) / (k * (k - 1.0)))
+        .max(DVec3::ZERO)
+        .element_sum();
+    (mean.as_vec3(), variance)
+}
+
+/// [`DeepKind::Stratified`] at `pixels`.
+fn render_stratified(
+    scene: &Scene,
+    camera: &Camera,
+    pixels: &[usize],
+    polar: u32,
+    azimuthal: u32,
+) -> Vec<DeepPixel> {
+    let settings = path_settings(1, 0);
+    let caster = RecordCaster {
+        integrator: Integrator::new(scene, settings.max_depth, settings.rr_depth),
+        light_samples: 1,
+        secondary: None,
+    };
+    let k = f64::from(STRATIFIED_REPLICATES);
+    pixels
+        .par_iter()
+        .map(|&i| {
+            let (x, y) = (i as u32 % camera.width, i as u32 / camera.width);
+            let direction = camera.direction(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            let Some(hit) = scene.intersect(&Ray::new(camera.pose.eye, direction, 0.0)) else {
+                return (Vec3::ZERO, 0.0);
+            };
+            let kd = scene.material(&hit).diffuse;
+            if kd == Vec3::ZERO || settings.max_depth < 2 {
+                return (Vec3::ZERO, 0.0);
+            }
+            let query = QueryPoint::new(hit.position, hit.shading_normal)
+                .with_geometric_normal(hit.geometric_normal);
+            let (mut sum, mut sum_squares) = (DVec3::ZERO, DVec3::ZERO);
+            for replicate in 0..STRATIFIED_REPLICATES {
+                let params = StratifiedParams {
+                    polar_cells: polar,
+                    azimuthal_cells: azimuthal,
+                    seed: mix64(DEEP_SEED ^ mix64(i as u64) ^ u64::from(replicate)),
+                    diffuse_only: false,
+                    ..StratifiedParams::default()
+                };
+                let mut sampler =
+                    StratifiedSampler::new(caster, params).expect("valid stratified grid");
+                let e = sampler.sample(&query).irradiance;
+                let value = (kd * FRAC_1_PI * e).as_dvec3();
+                sum += value;
+                sum_squares += value * value;
+            }
+            mean_and_variance(sum, sum_squares, k)
+        })
+        .collect()
+}
+
+/// Path-traces `pixels` at [`BATCHES`] × `per_batch` samples each.
+fn render_deep(scene: &Scene, camera: &Camera, pixels: &[usize], per_batch: u32) -> Vec<DeepPixel> {
+    let settings = path_settings(per_batch * BATCHES, 0);
+    let integrator = Integrator::new(scene, settings.max_depth, settings.rr_depth);
+    let k = f64::from(BATCHES);
+    pixels
+        .par_iter()
+        .map(|&i| {
+            let (x, y) = (i as u32 % camera.width, i as u32 / camera.width);
+            let direction = camera.direction(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            let mut rng = Pcg32::new(mix64(DEEP_SEED ^ mix64(i as u64)), 7);
+            let (mut sum, mut sum_squares) = (DVec3::ZERO, DVec3::ZERO);
+            for _ in 0..BATCHES {
+                let mut batch = DVec3::ZERO;
+                for _ in 0..per_batch {
+                    let time = if scene.moving.is_some() {
+                        rng.next_f32()
+                    } else {
+                        0.0
+                    };
+                    let ray = Ray::new(camera.pose.eye, direction, time);
+                    batch += integrator.path(ray, 1, &mut rng).indirect.as_dvec3();
+                }
+                batch /= f64::from(per_batch);
+                sum += batch;
+                sum_squares += batch * batch;
+            }
+            mean_and_variance(sum, sum_squares, k)
+        })
+        .collect()
+}
+
+const DEEP_MAGIC: &[u8; 8] = b"ICDEEP\x00\x02";
+/// Bytes per pixel in the file: index, mean RGB, variance.
+const DEEP_ENTRY: usize = 4 + 12 + 8;
+
+fn save_deep(path: &Path, known: &[Option<DeepPixel>]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let mut bytes = Vec::from(*DEEP_MAGIC);
+    for (p, (mean, variance)) in known
+        .iter()
+        .enumerate()
+        .filter_map(|(p, k)| k.map(|k| (p, k)))
+    {
+        bytes.extend_from_slice(&(p as u32).to_le_bytes());
+        for c in mean.to_array() {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+        bytes.extend_from_slice(&variance.to_le_bytes());
+    }
+    let temporary = path.with_extension("tmp");
+    std::fs::write(&temporary, &bytes)?;
+    std::fs::rename(temporary, path)
+}
+
+/// The cached pixels of a deep reference, indexed by pixel; none if the file is missing or
+/// damaged (a damaged file is rendered again and replaced).
+fn load_deep(path: &Path, pixels: usize) -> Vec<Option<DeepPixel>> {
+    let mut known = vec![None; pixels];
+    let Ok(bytes) = std::fs::read(path) else {
+        return known;
+    };
+    if bytes.len() < 8 || &bytes[..8] != DEEP_MAGIC || (bytes.len() - 8) % DEEP_ENTRY != 0 {
+        return known;
+    }
+    let word = |e: &[u8], i: usize| u32::from_le_bytes([e[i], e[i + 1], e[i + 2], e[i + 3]]);
+    for entry in bytes[8..].chunks_exact(DEEP_ENTRY) {
+        let p = word(entry, 0) as usize;
+        let c = |j: usize| f32::from_bits(word(entry, 4 + 4 * j));
+        let variance = f64::from_le_bytes(entry[16..24].try_into().unwrap_or_default());
+        let mean = Vec3::new(c(0), c(1), c(2));
+        if p >= pixels || !mean.is_finite() || !variance.is_finite() {
+            return vec![None; pixels];
+        }
+        known[p] = Some((mean, variance));
+    }
+    known
 }
