@@ -198,8 +198,8 @@ impl Options {
                 "--deep-spp" => deep_spp = parse(&value("--deep-spp")?)?,
                 "--deep-stratified" => {
                     deep_stratified = match parse_list(&value("--deep-stratified")?)?.as_slice() {
-                        &[m, n] => Some([m as u32, n as u32]),
-                        _ => return Err("--deep-stratified takes M,N".into()),
+                        &[m, n] if m >= 1.0 && n >= 1.0 => Some([m as u32, n as u32]),
+                        _ => return Err("--deep-stratified takes M,N (at least 1 each)".into()),
                     }
                 }
                 "--deep-window" => match parse_list(&value("--deep-window")?)?.as_slice() {

@@ -286,7 +286,9 @@ pub fn deep(
     );
     let start = Instant::now();
     let estimates = match kind {
-        DeepKind::Path { .. } => render_deep(scene, camera, &missing, kind.samples() / BATCHES),
+        DeepKind::Path { .. } => {
+            render_path_deep(scene, camera, &missing, kind.samples() / BATCHES)
+        }
         DeepKind::Stratified { polar, azimuthal } => {
             render_stratified(scene, camera, &missing, polar, azimuthal)
         }
@@ -323,6 +325,12 @@ fn mean_and_variance(sum: DVec3, sum_squares: DVec3, k: f64) -> DeepPixel {
     (mean.as_vec3(), variance)
 }
 
+/// The camera ray's direction through the centre of pixel `i` (row-major).
+fn centre_direction(camera: &Camera, i: usize) -> Vec3 {
+    let (x, y) = (i as u32 % camera.width, i as u32 / camera.width);
+    camera.direction(Vec2::new(x as f32 + 0.5, y as f32 + 0.5))
+}
+
 /// [`DeepKind::Stratified`] at `pixels`.
 fn render_stratified(
     scene: &Scene,
@@ -341,8 +349,7 @@ fn render_stratified(
     pixels
         .par_iter()
         .map(|&i| {
-            let (x, y) = (i as u32 % camera.width, i as u32 / camera.width);
-            let direction = camera.direction(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            let direction = centre_direction(camera, i);
             let Some(hit) = scene.intersect(&Ray::new(camera.pose.eye, direction, 0.0)) else {
                 return (Vec3::ZERO, 0.0);
             };
@@ -374,15 +381,19 @@ fn render_stratified(
 }
 
 /// Path-traces `pixels` at [`BATCHES`] × `per_batch` samples each.
-fn render_deep(scene: &Scene, camera: &Camera, pixels: &[usize], per_batch: u32) -> Vec<DeepPixel> {
+fn render_path_deep(
+    scene: &Scene,
+    camera: &Camera,
+    pixels: &[usize],
+    per_batch: u32,
+) -> Vec<DeepPixel> {
     let settings = path_settings(per_batch * BATCHES, 0);
     let integrator = Integrator::new(scene, settings.max_depth, settings.rr_depth);
     let k = f64::from(BATCHES);
     pixels
         .par_iter()
         .map(|&i| {
-            let (x, y) = (i as u32 % camera.width, i as u32 / camera.width);
-            let direction = camera.direction(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            let direction = centre_direction(camera, i);
             let mut rng = Pcg32::new(mix64(DEEP_SEED ^ mix64(i as u64)), 7);
             let (mut sum, mut sum_squares) = (DVec3::ZERO, DVec3::ZERO);
             for _ in 0..BATCHES {
