@@ -281,6 +281,13 @@ impl Options {
     }
 }
 
+impl Options {
+    /// Whether any deep reference is asked for ([`deep_check`]).
+    fn deep_check(&self) -> bool {
+        self.deep_spp > 0 || self.deep_stratified.is_some()
+    }
+}
+
 /// Scenes whose quick run takes a longer reference and longer path runs.
 const INTERIORS: [&str; 4] = [
     "veach-ajar",
@@ -640,7 +647,7 @@ fn run(options: &Options) -> Result<(), String> {
         print_run(runs.last().unwrap());
         let (error, full_error) = (runs.last().unwrap().indirect, runs.last().unwrap().full);
         keep_if_best(full_error, &out.image);
-        if options.deep_spp > 0 || options.deep_stratified.is_some() {
+        if options.deep_check() {
             cache_indirect.push((describe(&settings), out.indirect.clone()));
         }
         if best_output.as_ref().is_none_or(|(e, _)| error < *e) {
@@ -700,7 +707,7 @@ fn run(options: &Options) -> Result<(), String> {
             percent(r.blurred, 3, false)
         );
     }
-    if options.deep_spp > 0 || options.deep_stratified.is_some() {
+    if options.deep_check() {
         deep_check(
             options,
             &scene,

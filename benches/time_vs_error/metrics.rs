@@ -57,11 +57,23 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
+/// The mean squared error per pixel channel with the reference's noise removed,
+/// mean (x − ref)² − mean Var(ref): unbiased, so it can come out below zero.
+fn noise_subtracted_mse(image: &Image, reference: &Image, variance: &[f64]) -> f64 {
+    mean_squared_difference(image, reference) - mean(variance)
+}
+
 /// Relative RMSE with the reference's noise removed:
 /// √max(0, mean (x − ref)² − mean Var(ref)) / mean(ref).
 pub fn relative_rmse(image: &Image, reference: &Image, variance: &[f64]) -> f64 {
-    let mse = mean_squared_difference(image, reference) - mean(variance);
+    let mse = noise_subtracted_mse(image, reference, variance);
     mse.max(0.0).sqrt() / reference.mean().max(1e-30)
+}
+
+/// The unbiased variance of the mean x̄ of `k` estimates from their sum of squares,
+/// (Σx² − K·x̄²) / (K (K − 1)), floored at 0.
+pub fn variance_of_mean(mean: f64, sum_squares: f64, k: f64) -> f64 {
+    ((sum_squares - k * mean * mean) / (k * (k - 1.0))).max(0.0)
 }
 
 /// The reference's own relative noise: √mean Var(ref) / mean(ref).
@@ -239,10 +251,8 @@ pub fn deep_worst_percent_share(
         rank.pixels, measure.pixels,
         "deep references at different pixels"
     );
-    let total: f64 = squared_errors(image, &reference.indirect)
-        .iter()
-        .sum::<f64>()
-        - reference.indirect_variance.iter().sum::<f64>();
+    let total = reference.indirect_variance.len() as f64
+        * noise_subtracted_mse(image, &reference.indirect, &reference.indirect_variance);
     let measured = deep_errors(image, measure);
     let worst: f64 = worst_n(&deep_errors(image, rank), image.pixels.len().div_ceil(100))
         .iter()
@@ -401,7 +411,7 @@ impl BatchStatistics {
         let mut variance = Vec::with_capacity(self.sum.len());
         for (i, (s, s2)) in self.sum.iter().zip(&self.sum_squares).enumerate() {
             let m = s / f64::from(self.batches.max(1));
-            variance.push(((s2 - k * m * m) / (k * (k - 1.0))).max(0.0));
+            variance.push(variance_of_mean(m, *s2, k));
             if i % 3 == 2 {
                 let p = i / 3;
                 let (x, y) = ((p as u32) % width, (p as u32) / width);

@@ -11,7 +11,7 @@ use irradiance_cache::sampler::{Pcg32, mix64};
 use rayon::prelude::*;
 use std::f32::consts::FRAC_1_PI;
 
-use super::metrics::{BatchStatistics, DeepReference, Reference};
+use super::metrics::{BatchStatistics, DeepReference, Reference, variance_of_mean};
 use super::tracer::camera::Camera;
 use super::tracer::image::Image;
 use super::tracer::integrator::{Integrator, RecordCaster};
@@ -315,13 +315,13 @@ pub fn deep(
     }
 }
 
-/// Mean and Σ_c of the unbiased variance of the mean of `k` estimates from their sum and
-/// sum of squares: (Σx² − K·x̄²) / (K (K − 1)).
+/// Mean and Σ_c of the variance of the mean ([`variance_of_mean`]) of `k` estimates from
+/// their sum and sum of squares.
 fn mean_and_variance(sum: DVec3, sum_squares: DVec3, k: f64) -> DeepPixel {
     let mean = sum / k;
-    let variance = ((sum_squares - k * mean * mean) / (k * (k - 1.0)))
-        .max(DVec3::ZERO)
-        .element_sum();
+    let variance = (0..3)
+        .map(|c| variance_of_mean(mean[c], sum_squares[c], k))
+        .sum();
     (mean.as_vec3(), variance)
 }
 
