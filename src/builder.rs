@@ -75,6 +75,14 @@ impl<W: WeightFunction> CacheBuilder<W> {
         self
     }
 
+    /// The contrast rule's threshold ([`CacheConfig::contrast_threshold`]); `None` turns it
+    /// off.
+    #[must_use]
+    pub fn contrast_threshold(mut self, threshold: Option<f32>) -> Self {
+        self.config.contrast_threshold = threshold;
+        self
+    }
+
     /// The weight function: a [`Weighting`] or your own [`WeightFunction`].
     #[must_use]
     pub fn weighting<V: WeightFunction>(self, weighting: V) -> CacheBuilder<V> {
@@ -87,6 +95,7 @@ impl<W: WeightFunction> CacheBuilder<W> {
                 weighting,
                 gradients: c.gradients,
                 spacing: c.spacing,
+                contrast_threshold: c.contrast_threshold,
             },
             octree: self.octree,
         }

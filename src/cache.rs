@@ -277,7 +277,8 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         query: &Q,
     ) -> Result<Option<Interpolation>, QueryError> {
         let point = QueryPoint::from_query(query)?;
-        Ok(self.lookup_checked(&point, self.lookup_accuracy(self.mode())))
+        let mode = self.mode();
+        Ok(self.lookup_checked(&point, self.lookup_accuracy(mode), mode).hit())
     }
 
     /// Interpolates at a point with an explicit accuracy, clamped to at most
@@ -299,16 +300,54 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         if !(accuracy.is_finite() && accuracy > 0.0) {
             return Err(QueryError::InvalidAccuracy);
         }
-        Ok(self.lookup_checked(&point, accuracy))
+        Ok(self.lookup_checked(&point, accuracy, CacheMode::ReadOnly).hit())
     }
 
     /// [`lookup_point`](Self::lookup_point) for a point from [`QueryPoint::from_query`] and
-    /// a positive accuracy.
-    fn lookup_checked(&self, point: &QueryPoint, accuracy: f32) -> Option<Interpolation> {
-        let accuracy = accuracy.min(self.config.max_lookup_accuracy());
-        let result = interpolate(&self.inner.read().store, &self.config, point, accuracy);
-        self.count_lookup(result.is_some());
-        result
+    /// a positive accuracy, with the contrast rule of `mode`.
+    fn lookup_checked(&self, point: &QueryPoint, accuracy: f32, mode: CacheMode) -> Found {
+        let found = self.classify(&self.inner.read().store, point, accuracy, mode);
+        if found == Found::Disagreement {
+            self.stats.add(Counter::ContrastMisses, 1);
+        }
+        self.count_lookup(matches!(found, Found::Hit(_)));
+        found
+    }
+
+    /// What `store` answers at `point` for a lookup at `accuracy` in `mode`, with the
+    /// contrast rule ([`CacheConfig::contrast_threshold`]): the records judged are those
+    /// the second pass will blend (at a · multiplier); in the first pass ([`CacheMode::Fill`])
+    /// their disagreement makes a miss, and in every mode a point whose own record is among
+    /// them is answered by that record alone. The later passes never insert for it, so they
+    /// stay as reproducible as before.
+    fn classify<J: RecordIndex>(
+        &self,
+        store: &RecordStore<J>,
+        point: &QueryPoint,
+        accuracy: f32,
+        mode: CacheMode,
+    ) -> Found {
+        let widest = self.config.max_lookup_accuracy();
+        let accuracy = accuracy.min(widest);
+        let Some(interpolation) = interpolate(store, &self.config, point, accuracy) else {
+            return Found::Miss;
+        };
+        if self.config.contrast_threshold.is_none() || point.projected_pixel_size.is_none() {
+            return Found::Hit(interpolation);
+        }
+        let judged = if accuracy < widest {
+            interpolate(store, &self.config, point, widest).unwrap_or(interpolation)
+        } else {
+            interpolation
+        };
+        match contrast(self.config.contrast_threshold, point, &judged) {
+            Contrast::Agree => Found::Hit(interpolation),
+            Contrast::Nearest => Found::Hit(Interpolation::single(
+                judged.contributors.nearest_irradiance,
+            )),
+            Contrast::Disagree if mode == CacheMode::Fill => Found::Disagreement,
+            Contrast::Disagree => Found::Hit(interpolation),
+        }
     }
 
     /// One atomic add per lookup: the lookup count is hits + misses.
@@ -361,9 +400,10 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         let point = QueryPoint::from_query(query)?;
         let mode = self.mode();
         let accuracy = self.lookup_accuracy(mode);
-        if let Some(hit) = self.lookup_checked(&point, accuracy) {
-            return Ok(Outcome::Hit(hit));
-        }
+        let disagreement = match self.lookup_checked(&point, accuracy, mode) {
+            Found::Hit(hit) => return Ok(Outcome::Hit(hit)),
+            found => found == Found::Disagreement,
+        };
         let estimate = sampler.sample(&point);
         let record = self.prepare(&point, &estimate)?;
         if mode == CacheMode::ReadOnly {
@@ -374,12 +414,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         }
         let mut inner = self.inner.write();
         let id = self.link(&mut inner, record)?;
-        let interpolation =
-            interpolate(&inner.store, &self.config, &point, accuracy).unwrap_or(Interpolation {
-                irradiance: record.irradiance,
-                weight_sum: 1.0,
-                records_used: 1,
-            });
+        let interpolation = answer_miss(&inner.store, &self.config, &point, accuracy, &record, disagreement);
         Ok(Outcome::Inserted { id, interpolation })
     }
 
@@ -412,11 +447,14 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         let mode = self.mode();
         let accuracy = self.lookup_accuracy(mode);
         // Steps 1–2: look up, and sample the misses.
-        let first = |sampler: &mut S, query: &Q| -> Result<Result<Outcome, Record>, CacheError> {
+        // A miss carries its record and whether it was the records' disagreement.
+        type Looked = Result<Result<Outcome, (Record, bool)>, CacheError>;
+        let first = |sampler: &mut S, query: &Q| -> Looked {
             let point = QueryPoint::from_query(query)?;
-            if let Some(hit) = self.lookup_checked(&point, accuracy) {
-                return Ok(Ok(Outcome::Hit(hit)));
-            }
+            let disagreement = match self.lookup_checked(&point, accuracy, mode) {
+                Found::Hit(hit) => return Ok(Ok(Outcome::Hit(hit))),
+                found => found == Found::Disagreement,
+            };
             let record = self.prepare(&point, &sampler.sample(&point))?;
             if mode == CacheMode::ReadOnly {
                 self.stats.add(Counter::SampledOnly, 1);
@@ -424,7 +462,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
                     irradiance: record.irradiance,
                 }));
             }
-            Ok(Err(record))
+            Ok(Err((record, disagreement)))
         };
         #[cfg(feature = "rayon")]
         let looked_up: Vec<_> = {
@@ -445,10 +483,18 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         let mut linked: Vec<Option<Result<RecordId, CacheError>>> = vec![None; queries.len()];
         {
             let mut inner = self.inner.write();
-            for (slot, result) in linked.iter_mut().zip(&looked_up) {
-                let Ok(Err(record)) = result else { continue };
-                let at = QueryPoint::new(record.position, record.normal);
-                let covered = interpolate(&inner.store, &self.config, &at, accuracy).is_some();
+            for ((slot, result), query) in linked.iter_mut().zip(&looked_up).zip(queries) {
+                let Ok(Err((record, _))) = result else { continue };
+                // The query's own point (with its pixel size, for the contrast rule); it
+                // converted in step 1.
+                let at = QueryPoint::from_query(query).unwrap_or(QueryPoint::new(
+                    record.position,
+                    record.normal,
+                ));
+                let covered = matches!(
+                    self.classify(&inner.store, &at, accuracy, mode),
+                    Found::Hit(_)
+                );
                 if covered {
                     self.stats.add(Counter::RedundantSamples, 1);
                 } else {
@@ -464,25 +510,29 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
             .zip(linked)
             .zip(queries)
             .map(|((result, linked), query)| {
-                let record = match result? {
+                let (record, disagreement) = match result? {
                     Ok(outcome) => return Ok(outcome),
-                    Err(record) => record,
+                    Err(miss) => miss,
                 };
                 let point = QueryPoint::from_query(query)?;
+                if let Some(id) = linked {
+                    let interpolation = answer_miss(
+                        &inner.store,
+                        &self.config,
+                        &point,
+                        accuracy,
+                        &record,
+                        disagreement,
+                    );
+                    return Ok(Outcome::Inserted { id: id?, interpolation });
+                }
                 let interpolation = interpolate(&inner.store, &self.config, &point, accuracy);
-                match (linked, interpolation) {
-                    (Some(id), interpolation) => Ok(Outcome::Inserted {
-                        id: id?,
-                        interpolation: interpolation.unwrap_or(Interpolation {
-                            irradiance: record.irradiance,
-                            weight_sum: 1.0,
-                            records_used: 1,
-                        }),
-                    }),
-                    (None, Some(hit)) => Ok(Outcome::Hit(hit)),
-                    // Covered at its record's position but not at the query's (a custom weight):
-                    // answer with the sample itself.
-                    (None, None) => Ok(Outcome::Sampled {
+                match (disagreement, interpolation) {
+                    (false, Some(hit)) => Ok(Outcome::Hit(hit)),
+                    // Covered at its record's position but not at the query's (a custom weight),
+                    // or a disagreement that records of the same wave resolved: answer with
+                    // the sample itself.
+                    _ => Ok(Outcome::Sampled {
                         irradiance: record.irradiance,
                     }),
                 }
@@ -560,6 +610,76 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
 /// [`RecordStore::interpolate`] with the configured weight, dispatched once per lookup
 /// ([`WeightFunction::dispatch`]) so the loop over candidates is compiled for the concrete
 /// weight.
+/// What a lookup found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Found {
+    /// Records cover the point and agree.
+    Hit(Interpolation),
+    /// No record covers the point.
+    Miss,
+    /// Records cover it but disagree and none is the point's own ([`contrast`]): a miss
+    /// of the filling modes.
+    Disagreement,
+}
+
+impl Found {
+    fn hit(self) -> Option<Interpolation> {
+        match self {
+            Self::Hit(i) => Some(i),
+            _ => None,
+        }
+    }
+}
+
+/// The answer to a miss whose `record` was just inserted: the interpolation at the point,
+/// or, where the records around it disagreed, the point's own sample (a blend of both
+/// sides of the change is what the disagreement rules out).
+fn answer_miss<W: WeightFunction, I: RecordIndex>(
+    store: &RecordStore<I>,
+    config: &CacheConfig<W>,
+    point: &QueryPoint,
+    accuracy: f32,
+    record: &Record,
+    disagreement: bool,
+) -> Interpolation {
+    let own = Interpolation::single(record.irradiance);
+    if disagreement {
+        return own;
+    }
+    interpolate(store, config, point, accuracy).unwrap_or(own)
+}
+
+/// What the contrast rule makes of an interpolation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Contrast {
+    /// The records agree (or the rule does not apply): interpolate.
+    Agree,
+    /// They disagree, and the nearest lies within half a pixel: it is the point's own,
+    /// answer with it alone.
+    Nearest,
+    /// They disagree and none is the point's own: a miss.
+    Disagree,
+}
+
+/// The contrast rule ([`CacheConfig::contrast_threshold`]) at `point`: the records behind
+/// `interpolation` disagree when the brightest exceeds (1 + t) times the darkest. A
+/// blend of both sides of such a change is wrong on both, so the point takes its own record,
+/// the nearest if it lies within half the point's projected pixel, or gets one. Without a
+/// threshold or a pixel size the records always agree.
+fn contrast(threshold: Option<f32>, point: &QueryPoint, interpolation: &Interpolation) -> Contrast {
+    let (Some(threshold), Some(pixel)) = (threshold, point.projected_pixel_size) else {
+        return Contrast::Agree;
+    };
+    let c = &interpolation.contributors;
+    if c.brightest <= (1.0 + threshold) * c.darkest {
+        Contrast::Agree
+    } else if c.nearest_distance <= 0.5 * pixel {
+        Contrast::Nearest
+    } else {
+        Contrast::Disagree
+    }
+}
+
 fn interpolate<W: WeightFunction, I: RecordIndex>(
     store: &RecordStore<I>,
     config: &CacheConfig<W>,

@@ -25,6 +25,19 @@ pub struct CacheConfig<W = Weighting> {
     pub gradients: GradientTerms,
     /// The insertion heuristics. Default: [`SpacingConfig::default`].
     pub spacing: SpacingConfig,
+    /// The contrast rule (in the spirit of V-Ray's irradiance-map colour threshold), for
+    /// queries with a pixel size: where the records the second pass will blend at a point
+    /// disagree, the brightest more than (1 + t) times the darkest (mean of channels, each at
+    /// its own position), a record within half a projected pixel answers alone (every mode),
+    /// and without one the point is a miss of the first pass ([`crate::CacheMode::Fill`])
+    /// and gets its own record. Where the irradiance changes within a record's footprint — a
+    /// sharp indirect shadow, a concave corner held at Rmin — a pixel then takes its own value
+    /// instead of a blend of both sides; at most about one record a pixel, nothing changes
+    /// where neighbours agree, and the later passes never insert for it (docs/design.md).
+    /// Only for records whose noise is well below t: noisy records disagree everywhere and
+    /// the rule then makes a record of nearly every pixel (docs/tuning.md). Default `None`
+    /// (off); 0.5 is a good value.
+    pub contrast_threshold: Option<f32>,
 }
 
 impl Default for CacheConfig<Weighting> {
@@ -35,6 +48,7 @@ impl Default for CacheConfig<Weighting> {
             weighting: Weighting::default(),
             gradients: GradientTerms::BOTH,
             spacing: SpacingConfig::default(),
+            contrast_threshold: None,
         }
     }
 }
@@ -48,6 +62,11 @@ impl<W> CacheConfig<W> {
         let m = self.second_pass_multiplier;
         if !(m.is_finite() && m >= 1.0) {
             return Err(ConfigError::InvalidMultiplier(m));
+        }
+        if let Some(t) = self.contrast_threshold
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(ConfigError::InvalidContrastThreshold(t));
         }
         self.spacing.limits.validate()
     }

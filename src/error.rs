@@ -106,6 +106,8 @@ pub enum ConfigError {
     InvalidAccuracy(f32),
     /// The second-pass multiplier on `a` must be finite and ≥ 1.
     InvalidMultiplier(f32),
+    /// The contrast threshold, when set, must be finite and positive.
+    InvalidContrastThreshold(f32),
     /// Spacing limits must be finite, positive and `min <= max`.
     InvalidSpacingLimits {
         /// The lower limit given.
@@ -126,6 +128,9 @@ impl fmt::Display for ConfigError {
             Self::InvalidAccuracy(a) => write!(f, "accuracy must be finite and > 0, got {a}"),
             Self::InvalidMultiplier(m) => {
                 write!(f, "second-pass multiplier must be finite and >= 1, got {m}")
+            }
+            Self::InvalidContrastThreshold(t) => {
+                write!(f, "contrast threshold must be finite and > 0, got {t}")
             }
             Self::InvalidSpacingLimits { min, max } => write!(
                 f,

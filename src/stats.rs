@@ -34,6 +34,8 @@ pub struct CacheStats {
     /// Estimates whose point touched another surface (a concave edge, a crack) and were
     /// sampled again from beside it ([`crate::HemisphereEstimate::contact_resampled`]).
     pub contact_resamples: u64,
+    /// Lookups the contrast rule turned into misses ([`crate::CacheConfig::contrast_threshold`]).
+    pub contrast_misses: u64,
 }
 
 impl CacheStats {
@@ -60,9 +62,10 @@ pub(crate) enum Counter {
     Reclamps,
     RedundantSamples,
     ContactResamples,
+    ContrastMisses,
 }
 
-const COUNTERS: usize = 10;
+const COUNTERS: usize = 11;
 
 #[repr(align(128))]
 #[derive(Default)]
@@ -111,6 +114,7 @@ impl StatsCounters {
             reclamps: self.total(Counter::Reclamps),
             redundant_samples: self.total(Counter::RedundantSamples),
             contact_resamples: self.total(Counter::ContactResamples),
+            contrast_misses: self.total(Counter::ContrastMisses),
         }
     }
 

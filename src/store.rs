@@ -9,7 +9,7 @@ use glam::{DVec3, Vec3};
 use crate::error::CacheError;
 use crate::geometry::{Aabb, in_support};
 use crate::index::{Octree, RecordIndex};
-use crate::query::QueryPoint;
+use crate::query::{Contributors, QueryPoint};
 use crate::record::{GradientTerms, Record, RecordId};
 use crate::weight::WeightFunction;
 
@@ -22,6 +22,27 @@ pub struct Interpolation {
     pub weight_sum: f32,
     /// Number of records with wᵢ > 0.
     pub records_used: u32,
+    /// What the contributing records look like: how much they disagree, the nearest.
+    pub contributors: Contributors,
+}
+
+impl Interpolation {
+    /// The answer of a single record at the point, with irradiance `irradiance`.
+    #[must_use]
+    pub fn single(irradiance: Vec3) -> Self {
+        let mean = irradiance.element_sum() / 3.0;
+        Self {
+            irradiance,
+            weight_sum: 1.0,
+            records_used: 1,
+            contributors: Contributors {
+                darkest: mean,
+                brightest: mean,
+                nearest_distance: 0.0,
+                nearest_irradiance: irradiance,
+            },
+        }
+    }
 }
 
 /// Records and their spatial index.
@@ -175,11 +196,24 @@ impl<I: RecordIndex> RecordStore<I> {
         let mut weight_sum = 0.0_f64;
         let mut irradiance_sum = DVec3::ZERO;
         let mut records_used = 0_u32;
+        let mut contributors = Contributors {
+            darkest: f32::INFINITY,
+            brightest: 0.0,
+            nearest_distance: f32::INFINITY,
+            nearest_irradiance: Vec3::ZERO,
+        };
         self.for_each_contribution(point, accuracy, weight, |_, record, w| {
             let e = record.extrapolate(point.position, point.normal, gradients);
             weight_sum += f64::from(w);
             irradiance_sum += f64::from(w) * e.as_dvec3();
             records_used += 1;
+            let c = &mut contributors;
+            let own = record.irradiance.element_sum() / 3.0;
+            (c.darkest, c.brightest) = (c.darkest.min(own), c.brightest.max(own));
+            let distance = record.position.distance(point.position);
+            if distance < c.nearest_distance {
+                (c.nearest_distance, c.nearest_irradiance) = (distance, e);
+            }
         });
         if records_used == 0 || !(weight_sum > 0.0) {
             return None;
@@ -190,6 +224,7 @@ impl<I: RecordIndex> RecordStore<I> {
             irradiance: irradiance.as_vec3(),
             weight_sum: weight_sum.min(max) as f32,
             records_used,
+            contributors,
         })
     }
 

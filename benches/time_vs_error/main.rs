@@ -511,6 +511,7 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
                 "world" => s.cache.spacing.limits = SpacingLimits::WORLD_DEFAULT,
                 "noclamp" => s.cache.spacing.neighbor_clamping = false,
                 "mult1" => s.cache.second_pass_multiplier = 1.0,
+                "contrast" => s.cache.contrast_threshold = Some(0.5),
                 "hat" => s.cache.weighting = Weighting::HatProduct(HatProduct::default()),
                 "ward" => s.cache.weighting = Weighting::Ward(Ward),
                 "hessian" => s.cache.spacing.error_control = ErrorControl::Hessian,

@@ -260,6 +260,10 @@ struct Args {
     /// Multiplier on a in the second pass [default: the library's, 1.5].
     #[arg(long)]
     second_pass_multiplier: Option<f32>,
+    /// The contrast rule's threshold t: a pixel whose records disagree by more than 1 + t
+    /// gets its own record (try 0.5, for low-noise records) [default: off]; 0 turns it off.
+    #[arg(long)]
+    contrast: Option<f32>,
     /// Polar cells M of the hemisphere sampler [default: 16].
     #[arg(long)]
     polar: Option<u32>,
@@ -399,6 +403,9 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
     if let Some(m) = args.second_pass_multiplier {
         c.second_pass_multiplier = m;
     }
+    if let Some(t) = args.contrast {
+        c.contrast_threshold = (t != 0.0).then_some(t);
+    }
     if let Some(w) = args.weight {
         c.weighting = match w {
             WeightArg::Ward => Weighting::Ward(Ward),
@@ -497,6 +504,7 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
         weighting: c.weighting,
         gradients: c.gradients,
         spacing: c.spacing,
+        contrast_threshold: c.contrast_threshold,
     }
     .validate()
     .map_err(|e| format!("invalid cache configuration: {e}"))?;
@@ -695,12 +703,13 @@ fn summarize(
         );
         let _ = writeln!(
             s,
-            "cache: a = {}, second-pass × {}, {:?}, gradients rot {} trans {}, {:?} error control, \
+            "cache: a = {}, second-pass × {}, contrast threshold {:?}, {:?}, gradients rot {} trans {}, {:?} error control, \
              {:?}, limits {:?}, neighbor clamping {}, gradient limit {}, {}×{} cells, \
              {} light samples per record ray, {} pass(es), first pass {:?}, second pass {:?}, \
              waves of {}",
             c.accuracy,
             c.second_pass_multiplier,
+            c.contrast_threshold,
             c.weighting,
             on_off(c.gradients.rotational),
             on_off(c.gradients.translational),
@@ -732,7 +741,7 @@ fn summarize(
             s,
             "{name}: {} lookups, {} hits ({:.1}%), {} misses, {} inserts, {} sampled only, \
              {} redundant samples, {} neighbor clamps, {} reclamps, {} rejected, {} sanitised, \
-             {} contact resamples",
+             {} contact resamples, {} contrast misses",
             st.lookups,
             st.hits,
             100.0 * st.hit_rate(),
@@ -744,7 +753,8 @@ fn summarize(
             st.reclamps,
             st.rejected_estimates,
             st.sanitised_estimates,
-            st.contact_resamples
+            st.contact_resamples,
+            st.contrast_misses
         );
     };
     if let Some(st) = &output.first_pass_stats {

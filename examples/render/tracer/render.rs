@@ -68,6 +68,8 @@ pub struct CacheSettings {
     /// a.
     pub accuracy: f32,
     pub second_pass_multiplier: f32,
+    /// The contrast rule ([`irradiance_cache::CacheConfig::contrast_threshold`]).
+    pub contrast_threshold: Option<f32>,
     pub weighting: Weighting,
     pub gradients: GradientTerms,
     pub spacing: SpacingConfig,
@@ -143,6 +145,7 @@ impl Default for CacheSettings {
         Self {
             accuracy: config.accuracy,
             second_pass_multiplier: config.second_pass_multiplier,
+            contrast_threshold: config.contrast_threshold,
             weighting: config.weighting,
             gradients: config.gradients,
             spacing: config.spacing,
@@ -365,6 +368,7 @@ pub fn build_cache(scene: &Scene, settings: &RenderSettings) -> IrradianceCache 
     IrradianceCache::builder(scene.bounds)
         .accuracy(c.accuracy)
         .second_pass_multiplier(c.second_pass_multiplier)
+        .contrast_threshold(c.contrast_threshold)
         .gradients(c.gradients)
         .spacing(spacing)
         .weighting(c.weighting)
