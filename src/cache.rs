@@ -329,24 +329,31 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     ) -> Found {
         let widest = self.config.max_lookup_accuracy();
         let accuracy = accuracy.min(widest);
-        let Some(interpolation) = interpolate(store, &self.config, point, accuracy) else {
+        let judge = self.config.contrast_threshold.is_some()
+            && point.projected_pixel_size.is_some();
+        let narrow_judged = judge && accuracy >= widest;
+        let Some(interpolation) = blend(store, &self.config, point, accuracy, narrow_judged)
+        else {
             return Found::Miss;
         };
-        if self.config.contrast_threshold.is_none() || point.projected_pixel_size.is_none() {
+        if !judge {
             return Found::Hit(interpolation);
         }
-        let judged = if accuracy < widest {
-            interpolate(store, &self.config, point, widest).unwrap_or(interpolation)
-        } else {
+        let judged = if narrow_judged {
             interpolation
+        } else {
+            blend(store, &self.config, point, widest, true).unwrap_or(interpolation)
+        };
+        // The answer reports the records the rule judged.
+        let answer = Interpolation {
+            contributors: judged.contributors,
+            ..interpolation
         };
         match contrast(self.config.contrast_threshold, point, &judged) {
-            Contrast::Agree => Found::Hit(interpolation),
-            Contrast::Nearest => Found::Hit(Interpolation::single(
-                judged.contributors.nearest_irradiance,
-            )),
+            Contrast::Agree => Found::Hit(answer),
+            Contrast::Nearest(own) => Found::Hit(Interpolation::single(own)),
             Contrast::Disagree if mode == CacheMode::Fill => Found::Disagreement,
-            Contrast::Disagree => Found::Hit(interpolation),
+            Contrast::Disagree => Found::Hit(answer),
         }
     }
 
@@ -650,13 +657,13 @@ fn answer_miss<W: WeightFunction, I: RecordIndex>(
 }
 
 /// What the contrast rule makes of an interpolation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 enum Contrast {
     /// The records agree (or the rule does not apply): interpolate.
     Agree,
     /// They disagree, and the nearest lies within half a pixel: it is the point's own,
-    /// answer with it alone.
-    Nearest,
+    /// answer with it alone (its irradiance extrapolated to the point).
+    Nearest(Vec3),
     /// They disagree and none is the point's own: a miss.
     Disagree,
 }
@@ -667,14 +674,17 @@ enum Contrast {
 /// the nearest if it lies within half the point's projected pixel, or gets one. Without a
 /// threshold or a pixel size the records always agree.
 fn contrast(threshold: Option<f32>, point: &QueryPoint, interpolation: &Interpolation) -> Contrast {
-    let (Some(threshold), Some(pixel)) = (threshold, point.projected_pixel_size) else {
+    let (Some(threshold), Some(pixel), Some(c)) = (
+        threshold,
+        point.projected_pixel_size,
+        interpolation.contributors,
+    ) else {
         return Contrast::Agree;
     };
-    let c = &interpolation.contributors;
     if c.brightest <= (1.0 + threshold) * c.darkest {
         Contrast::Agree
     } else if c.nearest_distance <= 0.5 * pixel {
-        Contrast::Nearest
+        Contrast::Nearest(c.nearest_irradiance)
     } else {
         Contrast::Disagree
     }
@@ -686,17 +696,33 @@ fn interpolate<W: WeightFunction, I: RecordIndex>(
     point: &QueryPoint,
     accuracy: f32,
 ) -> Option<Interpolation> {
+    blend(store, config, point, accuracy, false)
+}
+
+/// [`interpolate`], also reporting the contributors if `contributors`.
+fn blend<W: WeightFunction, I: RecordIndex>(
+    store: &RecordStore<I>,
+    config: &CacheConfig<W>,
+    point: &QueryPoint,
+    accuracy: f32,
+    contributors: bool,
+) -> Option<Interpolation> {
     struct Interpolate<'a, I> {
         store: &'a RecordStore<I>,
         point: &'a QueryPoint,
         accuracy: f32,
         gradients: GradientTerms,
+        contributors: bool,
     }
     impl<I: RecordIndex> WeightVisitor for Interpolate<'_, I> {
         type Output = Option<Interpolation>;
         fn visit<V: WeightFunction>(self, weight: &V) -> Self::Output {
-            self.store
-                .interpolate(self.point, self.accuracy, weight, self.gradients)
+            let (store, p, a, g) = (self.store, self.point, self.accuracy, self.gradients);
+            if self.contributors {
+                store.interpolate_with_contributors(p, a, weight, g)
+            } else {
+                store.interpolate(p, a, weight, g)
+            }
         }
     }
     config.weighting.dispatch(Interpolate {
@@ -704,5 +730,6 @@ fn interpolate<W: WeightFunction, I: RecordIndex>(
         point,
         accuracy,
         gradients: config.gradients,
+        contributors,
     })
 }

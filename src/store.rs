@@ -22,8 +22,11 @@ pub struct Interpolation {
     pub weight_sum: f32,
     /// Number of records with wᵢ > 0.
     pub records_used: u32,
-    /// What the contributing records look like: how much they disagree, the nearest.
-    pub contributors: Contributors,
+    /// What the records the contrast rule judged look like (how much they disagree, the
+    /// nearest); `None` unless the rule judged this lookup
+    /// ([`crate::CacheConfig::contrast_threshold`]) or the store was asked for them
+    /// (`RecordStore::interpolate_with_contributors`, with the `internals` feature).
+    pub contributors: Option<Contributors>,
 }
 
 impl Interpolation {
@@ -35,12 +38,12 @@ impl Interpolation {
             irradiance,
             weight_sum: 1.0,
             records_used: 1,
-            contributors: Contributors {
+            contributors: Some(Contributors {
                 darkest: mean,
                 brightest: mean,
                 nearest_distance: 0.0,
                 nearest_irradiance: irradiance,
-            },
+            }),
         }
     }
 }
@@ -193,6 +196,31 @@ impl<I: RecordIndex> RecordStore<I> {
         weight: &W,
         gradients: GradientTerms,
     ) -> Option<Interpolation> {
+        self.blend::<false, W>(point, accuracy, weight, gradients)
+    }
+
+    /// [`interpolate`](Self::interpolate), also reporting the contributing records'
+    /// [`Contributors`] (a little slower: a distance and a comparison more per record).
+    #[inline]
+    pub fn interpolate_with_contributors<W: WeightFunction + ?Sized>(
+        &self,
+        point: &QueryPoint,
+        accuracy: f32,
+        weight: &W,
+        gradients: GradientTerms,
+    ) -> Option<Interpolation> {
+        self.blend::<true, W>(point, accuracy, weight, gradients)
+    }
+
+    /// The weighted sum, with the contributors tracked if `CONTRIBUTORS`.
+    #[inline]
+    fn blend<const CONTRIBUTORS: bool, W: WeightFunction + ?Sized>(
+        &self,
+        point: &QueryPoint,
+        accuracy: f32,
+        weight: &W,
+        gradients: GradientTerms,
+    ) -> Option<Interpolation> {
         let mut weight_sum = 0.0_f64;
         let mut irradiance_sum = DVec3::ZERO;
         let mut records_used = 0_u32;
@@ -207,12 +235,16 @@ impl<I: RecordIndex> RecordStore<I> {
             weight_sum += f64::from(w);
             irradiance_sum += f64::from(w) * e.as_dvec3();
             records_used += 1;
+            if !CONTRIBUTORS {
+                return;
+            }
+            // Channel sums and squared distances here; the mean and the root once below.
             let c = &mut contributors;
-            let own = record.irradiance.element_sum() / 3.0;
+            let own = record.irradiance.element_sum();
             (c.darkest, c.brightest) = (c.darkest.min(own), c.brightest.max(own));
-            let distance = record.position.distance(point.position);
-            if distance < c.nearest_distance {
-                (c.nearest_distance, c.nearest_irradiance) = (distance, e);
+            let distance_squared = record.position.distance_squared(point.position);
+            if distance_squared < c.nearest_distance {
+                (c.nearest_distance, c.nearest_irradiance) = (distance_squared, e);
             }
         });
         if records_used == 0 || !(weight_sum > 0.0) {
@@ -224,7 +256,12 @@ impl<I: RecordIndex> RecordStore<I> {
             irradiance: irradiance.as_vec3(),
             weight_sum: weight_sum.min(max) as f32,
             records_used,
-            contributors,
+            contributors: CONTRIBUTORS.then(|| Contributors {
+                darkest: contributors.darkest / 3.0,
+                brightest: contributors.brightest / 3.0,
+                nearest_distance: contributors.nearest_distance.sqrt(),
+                ..contributors
+            }),
         })
     }
 

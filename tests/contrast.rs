@@ -110,9 +110,16 @@ fn the_rule_applies_only_to_filling_lookups_with_a_pixel_size() {
     cache.set_mode(CacheMode::Fill);
     let i = cache.lookup_point(&origin(), 0.2).unwrap().expect("a hit");
     assert!((i.irradiance.x - 2.0).abs() < 1e-5);
-    assert_eq!(i.contributors.darkest, 1.0);
-    assert_eq!(i.contributors.brightest, 3.0);
-    assert!((i.contributors.nearest_distance - 0.05).abs() < 1e-6);
+    let judged = i.contributors.expect("the rule judged it");
+    assert_eq!(judged.darkest, 1.0);
+    assert_eq!(judged.brightest, 3.0);
+    assert!((judged.nearest_distance - 0.05).abs() < 1e-6);
+    // Without the rule nothing is judged (and nothing is tracked).
+    let plain = step(None, 1.0, 3.0)
+        .lookup_point(&origin(), 0.2)
+        .unwrap()
+        .unwrap();
+    assert_eq!(plain.contributors, None);
 }
 
 #[test]
