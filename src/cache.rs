@@ -421,7 +421,8 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         }
         let mut inner = self.inner.write();
         let id = self.link(&mut inner, record)?;
-        let interpolation = answer_miss(&inner.store, &self.config, &point, accuracy, &record, disagreement);
+        let (store, config) = (&inner.store, &self.config);
+        let interpolation = answer_miss(store, config, &point, accuracy, &record, disagreement);
         Ok(Outcome::Inserted { id, interpolation })
     }
 
@@ -614,9 +615,6 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     }
 }
 
-/// [`RecordStore::interpolate`] with the configured weight, dispatched once per lookup
-/// ([`WeightFunction::dispatch`]) so the loop over candidates is compiled for the concrete
-/// weight.
 /// What a lookup found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Found {
@@ -625,7 +623,7 @@ enum Found {
     /// No record covers the point.
     Miss,
     /// Records cover it but disagree and none is the point's own ([`contrast`]): a miss
-    /// of the filling modes.
+    /// of the first pass.
     Disagreement,
 }
 
@@ -690,6 +688,9 @@ fn contrast(threshold: Option<f32>, point: &QueryPoint, interpolation: &Interpol
     }
 }
 
+/// [`RecordStore::interpolate`] with the configured weight, dispatched once per lookup
+/// ([`WeightFunction::dispatch`]) so the loop over candidates is compiled for the concrete
+/// weight.
 fn interpolate<W: WeightFunction, I: RecordIndex>(
     store: &RecordStore<I>,
     config: &CacheConfig<W>,
