@@ -9,7 +9,7 @@ use crate::error::{CacheError, ConfigError, QueryError};
 use crate::geometry::Aabb;
 use crate::index::{Octree, RecordIndex};
 use crate::neighbor::{ClampReport, ClampScratch, clamp_new_record, propagate};
-use crate::query::{CacheQuery, QueryPoint};
+use crate::query::{CacheQuery, Contributors, QueryPoint};
 use crate::record::{GradientTerms, Record, RecordId};
 use crate::sampler::{HemisphereEstimate, HemisphereSampler};
 use crate::spacing::prepare_record;
@@ -329,17 +329,17 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     ) -> Found {
         let widest = self.config.max_lookup_accuracy();
         let accuracy = accuracy.min(widest);
-        let judge = self.config.contrast_threshold.is_some()
-            && point.projected_pixel_size.is_some();
-        let narrow_judged = judge && accuracy >= widest;
-        let Some(interpolation) = blend(store, &self.config, point, accuracy, narrow_judged)
+        let (Some(threshold), Some(pixel)) =
+            (self.config.contrast_threshold, point.projected_pixel_size)
+        else {
+            return interpolate(store, &self.config, point, accuracy).map_or(Found::Miss, Found::Hit);
+        };
+        let narrow_is_judged = accuracy >= widest;
+        let Some(interpolation) = blend(store, &self.config, point, accuracy, narrow_is_judged)
         else {
             return Found::Miss;
         };
-        if !judge {
-            return Found::Hit(interpolation);
-        }
-        let judged = if narrow_judged {
+        let judged = if narrow_is_judged {
             interpolation
         } else {
             blend(store, &self.config, point, widest, true).unwrap_or(interpolation)
@@ -349,7 +349,10 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
             contributors: judged.contributors,
             ..interpolation
         };
-        match contrast(self.config.contrast_threshold, point, &judged) {
+        let verdict = judged
+            .contributors
+            .map_or(Contrast::Agree, |c| contrast(threshold, pixel, &c));
+        match verdict {
             Contrast::Agree => Found::Hit(answer),
             Contrast::Nearest(own) => Found::Hit(Interpolation::single(own)),
             Contrast::Disagree if mode == CacheMode::Fill => Found::Disagreement,
@@ -455,9 +458,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         let mode = self.mode();
         let accuracy = self.lookup_accuracy(mode);
         // Steps 1–2: look up, and sample the misses.
-        // A miss carries its record and whether it was the records' disagreement.
-        type Looked = Result<Result<Outcome, (Record, bool)>, CacheError>;
-        let first = |sampler: &mut S, query: &Q| -> Looked {
+        let first = |sampler: &mut S, query: &Q| -> Result<Result<Outcome, Miss>, CacheError> {
             let point = QueryPoint::from_query(query)?;
             let disagreement = match self.lookup_checked(&point, accuracy, mode) {
                 Found::Hit(hit) => return Ok(Ok(Outcome::Hit(hit))),
@@ -470,7 +471,11 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
                     irradiance: record.irradiance,
                 }));
             }
-            Ok(Err((record, disagreement)))
+            Ok(Err(Miss {
+                point,
+                record,
+                disagreement,
+            }))
         };
         #[cfg(feature = "rayon")]
         let looked_up: Vec<_> = {
@@ -491,14 +496,13 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         let mut linked: Vec<Option<Result<RecordId, CacheError>>> = vec![None; queries.len()];
         {
             let mut inner = self.inner.write();
-            for ((slot, result), query) in linked.iter_mut().zip(&looked_up).zip(queries) {
-                let Ok(Err((record, _))) = result else { continue };
-                // The query's own point (with its pixel size, for the contrast rule); it
-                // converted in step 1.
-                let at = QueryPoint::from_query(query).unwrap_or(QueryPoint::new(
-                    record.position,
-                    record.normal,
-                ));
+            for (slot, result) in linked.iter_mut().zip(&looked_up) {
+                let Ok(Err(Miss { point, record, .. })) = result else {
+                    continue;
+                };
+                // At the record, with the query's pixel size for the contrast rule.
+                let mut at = QueryPoint::new(record.position, record.normal);
+                at.projected_pixel_size = point.projected_pixel_size;
                 let covered = matches!(
                     self.classify(&inner.store, &at, accuracy, mode),
                     Found::Hit(_)
@@ -516,13 +520,15 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         looked_up
             .into_iter()
             .zip(linked)
-            .zip(queries)
-            .map(|((result, linked), query)| {
-                let (record, disagreement) = match result? {
+            .map(|(result, linked)| {
+                let Miss {
+                    point,
+                    record,
+                    disagreement,
+                } = match result? {
                     Ok(outcome) => return Ok(outcome),
                     Err(miss) => miss,
                 };
-                let point = QueryPoint::from_query(query)?;
                 if let Some(id) = linked {
                     let interpolation = answer_miss(
                         &inner.store,
@@ -615,6 +621,14 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     }
 }
 
+/// A miss of a wave ([`IrradianceCache::fill_wave`]), sampled: its point, its record, and
+/// whether it was the records' disagreement ([`Found::Disagreement`]).
+struct Miss {
+    point: QueryPoint,
+    record: Record,
+    disagreement: bool,
+}
+
 /// What a lookup found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Found {
@@ -666,19 +680,12 @@ enum Contrast {
     Disagree,
 }
 
-/// The contrast rule ([`CacheConfig::contrast_threshold`]) at `point`: the records behind
-/// `interpolation` disagree when the brightest exceeds (1 + t) times the darkest. A
-/// blend of both sides of such a change is wrong on both, so the point takes its own record,
-/// the nearest if it lies within half the point's projected pixel, or gets one. Without a
-/// threshold or a pixel size the records always agree.
-fn contrast(threshold: Option<f32>, point: &QueryPoint, interpolation: &Interpolation) -> Contrast {
-    let (Some(threshold), Some(pixel), Some(c)) = (
-        threshold,
-        point.projected_pixel_size,
-        interpolation.contributors,
-    ) else {
-        return Contrast::Agree;
-    };
+/// The contrast rule ([`CacheConfig::contrast_threshold`]) with threshold `threshold` at a
+/// point of projected pixel size `pixel`: the records `c` describes disagree when the
+/// brightest exceeds (1 + t) times the darkest. A blend of both sides of such a change is
+/// wrong on both, so the point takes its own record, the nearest if it lies within half a
+/// pixel, or gets one.
+fn contrast(threshold: f32, pixel: f32, c: &Contributors) -> Contrast {
     if c.brightest <= (1.0 + threshold) * c.darkest {
         Contrast::Agree
     } else if c.nearest_distance <= 0.5 * pixel {
@@ -720,9 +727,9 @@ fn blend<W: WeightFunction, I: RecordIndex>(
         fn visit<V: WeightFunction>(self, weight: &V) -> Self::Output {
             let (store, p, a, g) = (self.store, self.point, self.accuracy, self.gradients);
             if self.contributors {
-                store.interpolate_with_contributors(p, a, weight, g)
+                store.blend::<true, V>(p, a, weight, g)
             } else {
-                store.interpolate(p, a, weight, g)
+                store.blend::<false, V>(p, a, weight, g)
             }
         }
     }

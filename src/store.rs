@@ -24,8 +24,7 @@ pub struct Interpolation {
     pub records_used: u32,
     /// What the records the contrast rule judged look like (how much they disagree, the
     /// nearest); `None` unless the rule judged this lookup
-    /// ([`crate::CacheConfig::contrast_threshold`]) or the store was asked for them
-    /// (`RecordStore::interpolate_with_contributors`, with the `internals` feature).
+    /// ([`crate::CacheConfig::contrast_threshold`]).
     pub contributors: Option<Contributors>,
 }
 
@@ -200,21 +199,10 @@ impl<I: RecordIndex> RecordStore<I> {
     }
 
     /// [`interpolate`](Self::interpolate), also reporting the contributing records'
-    /// [`Contributors`] (a little slower: a distance and a comparison more per record).
+    /// [`Contributors`] if `CONTRIBUTORS` (a squared distance and a comparison more per
+    /// record, so only lookups the contrast rule judges ask for them).
     #[inline]
-    pub fn interpolate_with_contributors<W: WeightFunction + ?Sized>(
-        &self,
-        point: &QueryPoint,
-        accuracy: f32,
-        weight: &W,
-        gradients: GradientTerms,
-    ) -> Option<Interpolation> {
-        self.blend::<true, W>(point, accuracy, weight, gradients)
-    }
-
-    /// The weighted sum, with the contributors tracked if `CONTRIBUTORS`.
-    #[inline]
-    fn blend<const CONTRIBUTORS: bool, W: WeightFunction + ?Sized>(
+    pub(crate) fn blend<const CONTRIBUTORS: bool, W: WeightFunction + ?Sized>(
         &self,
         point: &QueryPoint,
         accuracy: f32,

@@ -703,8 +703,9 @@ fn summarize(
         );
         let _ = writeln!(
             s,
-            "cache: a = {}, second-pass × {}, contrast threshold {:?}, {:?}, gradients rot {} trans {}, {:?} error control, \
-             {:?}, limits {:?}, neighbor clamping {}, gradient limit {}, {}×{} cells, \
+            "cache: a = {}, second-pass × {}, contrast threshold {:?}, {:?}, \
+             gradients rot {} trans {}, {:?} error control, {:?}, limits {:?}, \
+             neighbor clamping {}, gradient limit {}, {}×{} cells, \
              {} light samples per record ray, {} pass(es), first pass {:?}, second pass {:?}, \
              waves of {}",
             c.accuracy,
