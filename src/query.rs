@@ -107,9 +107,10 @@ impl QueryPoint {
         self.geometric_normal.unwrap_or(self.normal)
     }
 
-    /// The same query with a projected pixel size: the world-space width of one pixel's
-    /// footprint at the point, `distance · pixel_angle / max(cos θ_view, 0.1)` for a pinhole
-    /// camera, with `distance` the world distance from the eye (`t · ‖d‖` for an
+    /// The same query with a projected pixel size: the world-space size of one pixel's
+    /// footprint at the point, `distance · pixel_angle / √max(cos θ_view, 0.5)` for a pinhole
+    /// camera (the side of a square of the footprint's area, stretched at most √2 at grazing
+    /// angles), with `distance` the world distance from the eye (`t · ‖d‖` for an
     /// unnormalised camera ray direction d); see docs/integration.md, "Conventions".
     #[must_use]
     pub fn with_pixel_size(mut self, size: f32) -> Self {

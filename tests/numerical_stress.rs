@@ -585,6 +585,32 @@ fn analytic_run(
 }
 
 proptest! {
+    /// The example camera's projected pixel size, what Rmin and Rmax are counted in: finite
+    /// and positive for any hit, and at grazing angles stretched by at most √2 beyond the
+    /// footprint's width (`GRAZING_COS_FLOOR`), never shrunk below it.
+    #[test]
+    fn the_pixel_size_stretches_at_most_root_two(
+        cos_surface in -1.0f32..1.0,
+        at in (0.0f32..64.0, 0.0f32..48.0),
+        distance in 1e-3f32..1e4,
+    ) {
+        let pose = CameraPose {
+            eye: Vec3::ZERO,
+            target: Vec3::Z,
+            up: Vec3::Y,
+            fov_degrees: 60.0,
+        };
+        let camera = Camera::new(pose, 64, 48);
+        let direction = camera.direction(Vec2::new(at.0, at.1));
+        let size = camera.projected_pixel_size(direction, distance, cos_surface);
+        let width = camera.projected_pixel_size(direction, distance, 1.0);
+        prop_assert!(size.is_finite() && size > 0.0, "{size}");
+        prop_assert!(size >= width * (1.0 - 1e-6), "{size} < {width}");
+        prop_assert!(size <= width * 2f32.sqrt() * (1.0 + 1e-6), "{size} > √2 · {width}");
+    }
+}
+
+proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
     /// Through the library alone, with a ray caster that is exact at any scale: records and

@@ -37,10 +37,11 @@
 //! Errors are relative RMSE (RMSE / mean of the reference) with the reference's own noise
 //! subtracted ([`metrics`]).
 //!
-//! More options: `--width W --height H`, `--reference-spp N`, `--runs a:M:N:rls[:a2[:ls]],…`
+//! More options: `--width W --height H`, `--reference-spp N`, `--runs a:M:N:rls[:a2[:ls[:t]]],…`
 //! (the cache runs: accuracy, hemisphere cells, light samples per record ray, accuracy of a
-//! secondary cache for record rays, light samples per pixel at the primary hit), `--multiplier
-//! m` (second pass), `--seed N` (of the cache runs), `--study a:M:N:rls[:a2]`
+//! secondary cache for record rays, light samples per pixel at the primary hit, the contrast
+//! rule's threshold), `--multiplier m` (second pass), `--seed N` (of the cache runs),
+//! `--study a:M:N:rls[:a2]`
 //! (the setting the ablations and the Hessian comparison start from), `--no-ablations`,
 //! `--no-hessian`; for scenes whose reference noise rivals the cache's error (Veach Ajar),
 //! `--deep-spp N` renders the candidates for each cache run's worst 1 % of pixels again by
@@ -95,6 +96,9 @@ struct CacheRun {
     /// Light samples per pixel at the primary hit; 0: the tracer's default (64). Once the
     /// cache's error is low, the direct light's noise rules the whole image.
     pixel_light_samples: u32,
+    /// The contrast rule's threshold ([`irradiance_cache::CacheConfig::contrast_threshold`]);
+    /// 0: off.
+    contrast: f32,
 }
 
 const fn cache_run(
@@ -111,6 +115,7 @@ const fn cache_run(
         light_samples,
         secondary,
         pixel_light_samples: 0,
+        contrast: 0.0,
     }
 }
 
@@ -296,28 +301,33 @@ const INTERIORS: [&str; 4] = [
     "courtyard-smooth",
 ];
 
-/// `a:M:N:rls[:a2[:ls]],…` — a2 the accuracy of a secondary cache for record rays (none if
-/// absent or 0), ls the light samples per pixel at the primary hit (the default if absent
-/// or 0).
+/// `a:M:N:rls[:a2[:ls[:t]]],…` — a2 the accuracy of a secondary cache for record rays (none
+/// if absent or 0), ls the light samples per pixel at the primary hit (the default if absent
+/// or 0), t the contrast rule's threshold (off if absent or 0).
 fn parse_runs(s: &str) -> Result<Vec<CacheRun>, String> {
     s.split(',')
         .map(|run| {
             let v: Vec<&str> = run.split(':').collect();
-            if !(4..=6).contains(&v.len()) {
+            if !(4..=7).contains(&v.len()) {
                 return Err(format!(
-                    "a run is a:M:N:light-samples[:a2[:pixel-light-samples]], got '{run}'"
+                    "a run is a:M:N:light-samples[:a2[:pixel-light-samples[:contrast]]], \
+                     got '{run}'"
                 ));
             }
             let secondary = if v.len() >= 5 { parse(v[4])? } else { 0.0 };
-            let pixel_light_samples = if v.len() == 6 { parse(v[5])? } else { 0 };
-            Ok(cache_run(
-                parse(v[0])?,
-                parse(v[1])?,
-                parse(v[2])?,
-                parse(v[3])?,
-                secondary,
-            )
-            .with_pixel_light_samples(pixel_light_samples))
+            let pixel_light_samples = if v.len() >= 6 { parse(v[5])? } else { 0 };
+            let contrast = if v.len() == 7 { parse(v[6])? } else { 0.0 };
+            Ok(CacheRun {
+                contrast,
+                ..cache_run(
+                    parse(v[0])?,
+                    parse(v[1])?,
+                    parse(v[2])?,
+                    parse(v[3])?,
+                    secondary,
+                )
+                .with_pixel_light_samples(pixel_light_samples)
+            })
         })
         .collect()
 }
@@ -424,6 +434,12 @@ fn measure(
     reference: &Reference,
 ) -> Run {
     let (indirect, full) = errors(&output.image, &output.indirect, reference);
+    if let Some(st) = output.first_pass_stats.filter(|st| st.contrast_misses > 0) {
+        eprintln!(
+            "  {settings}: contrast rule in the first pass: {} misses",
+            st.contrast_misses
+        );
+    }
     let t = output.timings;
     let r = &reference.indirect;
     Run {
@@ -462,6 +478,9 @@ fn settings_for(r: &CacheRun) -> RenderSettings {
     let mut settings = cache_settings(r.accuracy, r.polar, r.azimuthal, r.light_samples);
     if r.pixel_light_samples > 0 {
         settings.light_samples = r.pixel_light_samples;
+    }
+    if r.contrast > 0.0 {
+        settings.cache.contrast_threshold = Some(r.contrast);
     }
     if r.secondary > 0.0 {
         settings.cache.secondary = Some(tracer::render::SecondarySettings {
@@ -512,6 +531,11 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
                 "noclamp" => s.cache.spacing.neighbor_clamping = false,
                 "mult1" => s.cache.second_pass_multiplier = 1.0,
                 "contrast" => s.cache.contrast_threshold = Some(0.5),
+                // contrast=T: the contrast rule with threshold T.
+                t if t.starts_with("contrast=") => match t[9..].parse() {
+                    Ok(t) => s.cache.contrast_threshold = Some(t),
+                    Err(_) => eprintln!("TIME_VS_ERROR_VARIANT: '{t}' needs a number"),
+                },
                 "hat" => s.cache.weighting = Weighting::HatProduct(HatProduct::default()),
                 "ward" => s.cache.weighting = Weighting::Ward(Ward),
                 "hessian" => s.cache.spacing.error_control = ErrorControl::Hessian,
@@ -533,8 +557,11 @@ fn describe(s: &RenderSettings) -> String {
     } else {
         format!(" ls={}", s.light_samples)
     };
+    let contrast = c
+        .contrast_threshold
+        .map_or(String::new(), |t| format!(" t={t}"));
     format!(
-        "a={} {}x{} rls={}{secondary}{pixel_light_samples}",
+        "a={} {}x{} rls={}{secondary}{pixel_light_samples}{contrast}",
         c.accuracy, c.polar_cells, c.azimuthal_cells, c.record_light_samples
     )
 }

@@ -7,6 +7,14 @@
 use irradiance_cache::Aabb;
 use irradiance_cache::glam::{Vec2, Vec3};
 
+/// The floor on |cos θ| in [`Camera::projected_pixel_size`]: the pixel size grows by at most
+/// √2 on surfaces seen at grazing angles. The area-equivalent size alone grows without bound
+/// there (10× at cos θ = 0.01), and Rmin, counted in pixels, then lets a record at the lit
+/// mouth of a crack seen edge-on cover its dark depth (Veach Ajar's gap between the door and
+/// its frame); a floor of 0.5 gave the lowest error and worst-1 % share of the floors 0.01,
+/// 0.1, 0.25, 0.5 and 1 there, for fewer records than no stretch at all (docs/benchmarks.md).
+pub const GRAZING_COS_FLOOR: f32 = 0.5;
+
 /// Where a camera is and where it looks.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraPose {
@@ -105,11 +113,12 @@ impl Camera {
     /// on a surface whose normal makes cosine `cos_surface` with the ray.
     ///
     /// A pixel seen at angle φ off-axis subtends Ω = s² cos³φ; on the surface its footprint
-    /// has area A = Ω d² / |cos θ|. The size reported is the side of a square of that area,
-    /// √A = d · √(Ω / |cos θ|) (|cos θ| floored at 0.01 so grazing hits stay finite).
+    /// is an ellipse d·√Ω across and d·√Ω / |cos θ| along the slope, of area Ω d² / |cos θ|.
+    /// The size reported is the side of a square of that area, d · √(Ω / |cos θ|), with
+    /// |cos θ| floored at [`GRAZING_COS_FLOOR`]: at most √2 the footprint's width.
     pub fn projected_pixel_size(&self, direction: Vec3, distance: f32, cos_surface: f32) -> f32 {
         let cos_phi = direction.dot(self.forward).max(1e-3);
         let solid_angle = self.pixel_solid_angle * cos_phi * cos_phi * cos_phi;
-        distance * (solid_angle / cos_surface.abs().max(0.01)).sqrt()
+        distance * (solid_angle / cos_surface.abs().max(GRAZING_COS_FLOOR)).sqrt()
     }
 }
