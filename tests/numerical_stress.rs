@@ -812,7 +812,8 @@ fn grazing_normals_are_refused_or_bounded() {
 }
 
 /// A camera at floor level looking along the floor: the floor is seen at grazing angles, its
-/// queries have huge projected pixels (|cos θ| floored at 0.01).
+/// queries have the camera's largest projected pixels (|cos θ| floored at
+/// `GRAZING_COS_FLOOR`; arbitrary pixel sizes are `bad_input`'s).
 #[test]
 fn a_grazing_view_renders_finitely() {
     let mut data = cornell_data();
