@@ -46,12 +46,14 @@
 //! `--no-hessian`; for scenes whose reference noise rivals the cache's error (Veach Ajar),
 //! `--deep-spp N` renders the candidates for each cache run's worst 1 % of pixels again by
 //! path tracing at N spp, `--deep-stratified M,N` by stratified hemisphere sampling (purely
-//! diffuse scenes), `--deep-window x0,y0,x1,y1` adds every pixel of a window, and the
+//! diffuse scenes), `--deep-candidates F` takes each run's worst share F of the pixels as
+//! candidates (default 0.04), `--deep-window x0,y0,x1,y1` adds every pixel of a window, and the
 //! worst-1 % share is measured with them ([`deep_check`]; cached per pixel under
 //! `target/time_vs_error/`). For studies, the environment variable `TIME_VS_ERROR_VARIANT` switches
 //! heuristics in every cache run (`nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,
 //! `mult1`, `hat`, `ward`, `hessian`; `cap150`: R' from 1.5 to 150 px, the regime of
 //! Schwarzhaupt et al.; `rminX`: Rmin of X pixels; `fixedls`: the same light samples at every pixel;
+//! `contrast`, `contrast=T`: the contrast rule at t = 0.5 or T;
 //! comma-separated) and `TIME_VS_ERROR_DUMP` writes the best run's and the
 //! reference's indirect and full images as raw `f32` next to the CSV.
 
@@ -166,6 +168,9 @@ struct Options {
     /// A window `[x0, y0, x1, y1)` the deep reference also covers, every pixel of it (to
     /// see the structure of a render's error there).
     deep_window: Option<[u32; 4]>,
+    /// Each run's share of candidate pixels for the deep references
+    /// (`--deep-candidates`, default [`DEEP_CANDIDATES`]).
+    deep_candidates: f64,
     out: PathBuf,
 }
 
@@ -184,6 +189,7 @@ impl Options {
         let mut deep_spp = 0;
         let mut deep_window = None;
         let mut deep_stratified = None;
+        let mut deep_candidates = DEEP_CANDIDATES;
         let (mut eye, mut target, mut up, mut fov) = (None, None, None, None);
         while let Some(arg) = args.next() {
             let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
@@ -205,6 +211,12 @@ impl Options {
                     deep_stratified = match parse_list(&value("--deep-stratified")?)?.as_slice() {
                         &[m, n] if m >= 1.0 && n >= 1.0 => Some([m as u32, n as u32]),
                         _ => return Err("--deep-stratified takes M,N (at least 1 each)".into()),
+                    }
+                }
+                "--deep-candidates" => {
+                    deep_candidates = match parse(&value("--deep-candidates")?)? {
+                        f if f > 0.0 && f <= 1.0 => f,
+                        _ => return Err("--deep-candidates takes a share in (0, 1]".into()),
                     }
                 }
                 "--deep-window" => match parse_list(&value("--deep-window")?)?.as_slice() {
@@ -278,6 +290,7 @@ impl Options {
             deep_spp,
             deep_window,
             deep_stratified,
+            deep_candidates,
             out: PathBuf::from(
                 std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()),
             )
@@ -975,15 +988,15 @@ fn run(options: &Options) -> Result<(), String> {
     Ok(())
 }
 
-/// Each render's candidate share of pixels for the deep reference: its worst by the raw
-/// squared difference to the full reference.
+/// Each render's default candidate share of pixels for the deep reference
+/// (`--deep-candidates`): its worst by the raw squared difference to the full reference.
 const DEEP_CANDIDATES: f64 = 0.04;
 
 /// The worst-1 % share against deep references (`--deep-spp`, `--deep-stratified`).
 /// Where the full reference's own noise rivals a render's error, its fireflies rule the raw
-/// ranking (Veach Ajar); the pixels that could be a render's worst, the top
-/// [`DEEP_CANDIDATES`] of each run by the raw ranking, are rendered again, by path tracing
-/// at `deep_spp` and/or by stratified hemisphere sampling ([`reference::DeepKind`]), and the
+/// ranking (Veach Ajar); the pixels that could be a render's worst, the top share
+/// (`--deep-candidates`, default [`DEEP_CANDIDATES`]) of each run by the raw ranking, are
+/// rendered again, by path tracing at `deep_spp` and/or by stratified hemisphere sampling ([`reference::DeepKind`]), and the
 /// share is measured with them ([`metrics::deep_worst_percent_share`]). With both, the two
 /// are checked against each other, and the pixels the stratified one ranks worst are also
 /// summed by the path-traced one: unbiased for them, a lower estimate of the share. The
@@ -999,7 +1012,8 @@ fn deep_check(
 ) {
     use reference::DeepKind;
     let images: Vec<&tracer::image::Image> = renders.iter().map(|(_, image)| image).collect();
-    let mut candidates = metrics::deep_candidates(&images, &reference.indirect, DEEP_CANDIDATES);
+    let share = options.deep_candidates;
+    let mut candidates = metrics::deep_candidates(&images, &reference.indirect, share);
     if let Some([x0, y0, x1, y1]) = options.deep_window {
         let w = camera.width;
         candidates.extend(
@@ -1009,7 +1023,7 @@ fn deep_check(
         candidates.sort_unstable();
         candidates.dedup();
     }
-    let half_pixels = metrics::deep_candidates(&images, &reference.indirect, DEEP_CANDIDATES / 2.0);
+    let half_pixels = metrics::deep_candidates(&images, &reference.indirect, share / 2.0);
     let mut kinds = Vec::new();
     if options.deep_spp > 0 {
         kinds.push(DeepKind::Path {
@@ -1033,9 +1047,9 @@ fn deep_check(
         "\ndeep check: {} candidate pixels (the worst {:.0} % of each cache run against the \
          reference; {} with {:.0} %); the reference's noise there {:.2}%",
         candidates.len(),
-        100.0 * DEEP_CANDIDATES,
+        100.0 * share,
         half_pixels.len(),
-        50.0 * DEEP_CANDIDATES,
+        50.0 * share,
         100.0
             * noise(
                 &mut candidates
