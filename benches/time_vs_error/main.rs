@@ -996,8 +996,9 @@ const DEEP_CANDIDATES: f64 = 0.04;
 /// Where the full reference's own noise rivals a render's error, its fireflies rule the raw
 /// ranking (Veach Ajar); the pixels that could be a render's worst, the top share
 /// (`--deep-candidates`, default [`DEEP_CANDIDATES`]) of each run by the raw ranking, are
-/// rendered again, by path tracing at `deep_spp` and/or by stratified hemisphere sampling ([`reference::DeepKind`]), and the
-/// share is measured with them ([`metrics::deep_worst_percent_share`]). With both, the two
+/// rendered again, by path tracing at `deep_spp` and/or by stratified hemisphere sampling
+/// ([`reference::DeepKind`]), and the share is measured with them
+/// ([`metrics::deep_worst_percent_share`]). With both, the two
 /// are checked against each other, and the pixels the stratified one ranks worst are also
 /// summed by the path-traced one: unbiased for them, a lower estimate of the share. The
 /// share is also given with half the candidates: if the two agree, the candidates did not
