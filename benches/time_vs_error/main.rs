@@ -129,6 +129,14 @@ impl CacheRun {
             ..self
         }
     }
+
+    /// The same run with the contrast rule at threshold `t` (0: off).
+    const fn with_contrast(self, t: f32) -> Self {
+        Self {
+            contrast: t,
+            ..self
+        }
+    }
 }
 
 /// A study variant: a name and how it changes the settings.
@@ -330,17 +338,15 @@ fn parse_runs(s: &str) -> Result<Vec<CacheRun>, String> {
             let secondary = if v.len() >= 5 { parse(v[4])? } else { 0.0 };
             let pixel_light_samples = if v.len() >= 6 { parse(v[5])? } else { 0 };
             let contrast = if v.len() == 7 { parse(v[6])? } else { 0.0 };
-            Ok(CacheRun {
-                contrast,
-                ..cache_run(
-                    parse(v[0])?,
-                    parse(v[1])?,
-                    parse(v[2])?,
-                    parse(v[3])?,
-                    secondary,
-                )
-                .with_pixel_light_samples(pixel_light_samples)
-            })
+            Ok(cache_run(
+                parse(v[0])?,
+                parse(v[1])?,
+                parse(v[2])?,
+                parse(v[3])?,
+                secondary,
+            )
+            .with_pixel_light_samples(pixel_light_samples)
+            .with_contrast(contrast))
         })
         .collect()
 }
