@@ -75,9 +75,9 @@ use irradiance_cache::record::GradientTerms;
 
 use irradiance_cache::glam::Vec3;
 use metrics::{
-    Reference, bias, bias_noise, blurred_relative_rmse, errors, fit_inverse_sqrt,
-    interpolated_time, noise_worst_percent_share, reference_noise, reference_spike_share,
-    worst_percent_share,
+    Reference, bias, bias_noise, blurred_relative_rmse, dynamic_range_share, errors,
+    fit_inverse_sqrt, interpolated_time, noise_worst_percent_share, power_noise_share,
+    reference_noise, reference_spike_share, worst_percent_share,
 };
 use tracer::camera::{Camera, CameraPose};
 use tracer::light::LightSelection;
@@ -662,6 +662,19 @@ fn run(options: &Options) -> Result<(), String> {
         100.0 * bias_noise(&reference.indirect, &reference.indirect_variance),
         100.0 * noise_worst_percent_share(&reference.indirect_variance)
     );
+    let noise_share =
+        |exponent| 100.0 * power_noise_share(&reference.indirect, exponent, NOISE_SHARE_DRAWS);
+    println!(
+        "its dynamic range: an error of the same relative size at every pixel would put \
+         {:.1}% of its square in the worst 1 % of the pixels; independent Gaussian noise of \
+         size ∝ value^α would put {:.1} / {:.1} / {:.1} / {:.1}% there for α = 1 / 0.75 / 0.5 \
+         / 0 (the same relative error everywhere … the same absolute error)",
+        100.0 * dynamic_range_share(&reference.indirect),
+        noise_share(1.0),
+        noise_share(0.75),
+        noise_share(0.5),
+        noise_share(0.0)
+    );
 
     let mut runs = Vec::new();
     for &spp in &options.path_spp {
@@ -681,6 +694,8 @@ fn run(options: &Options) -> Result<(), String> {
     let sky = scene.features().sky;
     // The main cache runs' indirect images, for the deep check.
     let mut cache_indirect: Vec<(String, tracer::image::Image)> = Vec::new();
+    // Each cache run's worst-1 % share at uniform relative error (dynamic range, Gaussian).
+    let mut relative_floors: Vec<(String, f64, f64)> = Vec::new();
     for r in &options.cache_runs {
         let mut settings = settings_for(r);
         if let Some(multiplier) = options.multiplier {
@@ -694,6 +709,11 @@ fn run(options: &Options) -> Result<(), String> {
         print_run(runs.last().unwrap());
         let (error, full_error) = (runs.last().unwrap().indirect, runs.last().unwrap().full);
         keep_if_best(full_error, &out.image);
+        relative_floors.push((
+            describe(&settings),
+            dynamic_range_share(&out.indirect),
+            power_noise_share(&out.indirect, 1.0, NOISE_SHARE_DRAWS),
+        ));
         if options.deep_check() {
             cache_indirect.push((describe(&settings), out.indirect.clone()));
         }
@@ -753,6 +773,21 @@ fn run(options: &Options) -> Result<(), String> {
             percent(r.reference_spikes, 0, false),
             percent(r.blurred, 3, false)
         );
+    }
+    if !relative_floors.is_empty() {
+        let _ = writeln!(
+            extra,
+            "\nworst-1 % share of an error of the same relative size at every pixel, from \
+             each cache run's image (its dynamic range alone / as independent Gaussian noise):"
+        );
+        for (name, range, gaussian) in &relative_floors {
+            let _ = writeln!(
+                extra,
+                "  {name}: {:.1}% / {:.1}%",
+                100.0 * range,
+                100.0 * gaussian
+            );
+        }
     }
     if options.deep_check() {
         deep_check(
@@ -993,6 +1028,9 @@ fn run(options: &Options) -> Result<(), String> {
     );
     Ok(())
 }
+
+/// Draws averaged for [`power_noise_share`].
+const NOISE_SHARE_DRAWS: u32 = 8;
 
 /// Each render's default candidate share of pixels for the deep reference
 /// (`--deep-candidates`): its worst by the raw squared difference to the full reference.

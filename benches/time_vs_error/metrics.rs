@@ -293,6 +293,53 @@ pub fn noise_worst_percent_share(variance: &[f64]) -> f64 {
     worst_percent_of(&per_pixel)
 }
 
+/// The worst-1 % share an error would have whose size at every pixel is the same fraction
+/// of the pixel's value, |x_c − ref_c| = σ · v_c for the values v of `image`: the share of
+/// Σ_c v_c² in its largest 1 %. It depends on the image's dynamic range alone; a render with
+/// the same relative error everywhere (the split sphere's aim) cannot do better in the
+/// metric unless its relative error is smaller where the image is bright.
+pub fn dynamic_range_share(image: &Image) -> f64 {
+    let squares: Vec<f64> = image
+        .pixels
+        .iter()
+        .map(|v| v.as_dvec3().length_squared())
+        .collect();
+    worst_percent_of(&squares)
+}
+
+/// The expected worst-1 % share of independent Gaussian errors at every pixel and channel
+/// whose size grows as a power of the value: x_c − ref_c = σ · v_c^`exponent` · z (z standard
+/// normal; σ cancels), for the values v of `image`. Exponent 1: the same relative error
+/// everywhere ([`dynamic_range_share`] plus the scatter of the squares, which puts the
+/// largest realised ones on top); 0: the same absolute error everywhere (the share of the
+/// largest 1 % of χ²₃ draws, 4.5 %). The mean of `draws` deterministic draws.
+pub fn power_noise_share(image: &Image, exponent: f64, draws: u32) -> f64 {
+    let mut rng = irradiance_cache::sampler::Pcg32::new(0x5eed, 7);
+    let mut normal = || {
+        // Box–Muller; 1 − u keeps the logarithm finite.
+        let u = 1.0 - f64::from(rng.next_f32());
+        let phi = std::f64::consts::TAU * f64::from(rng.next_f32());
+        (-2.0 * u.ln()).sqrt() * phi.cos()
+    };
+    let draws = draws.max(1);
+    let mut sum = 0.0;
+    for _ in 0..draws {
+        let squares: Vec<f64> = image
+            .pixels
+            .iter()
+            .map(|v| {
+                let v = v.as_dvec3();
+                [v.x, v.y, v.z]
+                    .iter()
+                    .map(|c| (c.max(0.0).powf(exponent) * normal()).powi(2))
+                    .sum()
+            })
+            .collect();
+        sum += worst_percent_of(&squares);
+    }
+    sum / f64::from(draws)
+}
+
 /// Box-filters a per-pixel, per-channel field (RGB interleaved) of radius `r` (a
 /// (2r+1)² window, clipped at the borders), scaling each window's sum by `scale(n)` for n
 /// pixels in it.

@@ -1,0 +1,89 @@
+//! The time-vs-error harness's worst-1 % share measures of an image's dynamic range
+//! (`benches/time_vs_error/metrics.rs`), against values known in closed form.
+
+#[allow(dead_code)]
+#[path = "../examples/render/tracer/mod.rs"]
+mod tracer;
+
+#[allow(dead_code)]
+#[path = "../benches/time_vs_error/metrics.rs"]
+mod metrics;
+
+#[allow(dead_code)]
+#[path = "../benches/time_vs_error/reference.rs"]
+mod reference;
+
+use irradiance_cache::glam::Vec3;
+use metrics::{dynamic_range_share, power_noise_share};
+use tracer::image::Image;
+
+/// A `width` × `height` image of one grey value, with `bright` pixels of `bright_value`.
+fn image(width: u32, height: u32, bright: usize, bright_value: f32) -> Image {
+    let mut image = Image::new(width, height);
+    for (i, p) in image.pixels.iter_mut().enumerate() {
+        *p = Vec3::splat(if i < bright { bright_value } else { 1.0 });
+    }
+    image
+}
+
+#[test]
+fn a_flat_image_puts_one_percent_of_a_relative_error_in_its_worst_percent() {
+    let share = dynamic_range_share(&image(100, 100, 0, 1.0));
+    assert!((share - 0.01).abs() < 1e-12, "{share}");
+}
+
+#[test]
+fn the_brightest_percent_carries_its_share_of_the_squares() {
+    // 100 of 10 000 pixels at 10: their squares 100 · 100 = 10⁴ of 10⁴ + 9 900.
+    let share = dynamic_range_share(&image(100, 100, 100, 10.0));
+    let expected = 1.0e4 / (1.0e4 + 9.9e3);
+    assert!(
+        (share - expected).abs() < 1e-9,
+        "{share} against {expected}"
+    );
+}
+
+#[test]
+fn gaussian_noise_on_a_flat_image_matches_the_chi_square_tail() {
+    // Σ_c z_c² is χ² with 3 degrees of freedom; E[X · 1{X > q}] = 3 · P(χ²₅ > q), so the top
+    // 1 % (q = 11.345) carries P(χ²₅ > 11.345) = 0.0449 of the sum.
+    let flat = image(300, 300, 0, 2.0);
+    for exponent in [0.0, 0.5, 1.0] {
+        let share = power_noise_share(&flat, exponent, 4);
+        assert!((share - 0.0449).abs() < 0.002, "α = {exponent}: {share}");
+    }
+}
+
+#[test]
+fn the_share_falls_as_the_error_follows_the_value_less() {
+    // 1 % of the pixels 8× brighter: relative error concentrates there, absolute does not.
+    let contrast = image(200, 200, 400, 8.0);
+    let shares: Vec<f64> = [1.0, 0.5, 0.0]
+        .iter()
+        .map(|&a| power_noise_share(&contrast, a, 4))
+        .collect();
+    // Deterministic relative error: the bright 1 % hold 64 · 400 of 64 · 400 + 39 600.
+    let expected = 64.0 * 400.0 / (64.0 * 400.0 + 39_600.0);
+    assert!((dynamic_range_share(&contrast) - expected).abs() < 1e-9);
+    // Gaussian relative error: about as much (the bright pixels' squares scatter too).
+    assert!(
+        (shares[0] - expected).abs() < 0.03,
+        "{shares:?} against {expected}"
+    );
+    assert!(shares[0] > shares[1] && shares[1] > shares[2], "{shares:?}");
+    assert!((shares[2] - 0.0449).abs() < 0.003, "{shares:?}");
+}
+
+#[test]
+fn a_black_image_has_no_share_and_no_nan() {
+    let black = image(50, 50, 2_500, 0.0);
+    for share in [
+        dynamic_range_share(&black),
+        power_noise_share(&black, 1.0, 2),
+        power_noise_share(&black, 0.0, 2),
+    ] {
+        assert!(share.is_finite(), "{share}");
+    }
+    assert_eq!(dynamic_range_share(&black), 0.0);
+    assert_eq!(power_noise_share(&black, 1.0, 2), 0.0);
+}
