@@ -1,7 +1,7 @@
 //! The builder of an [`IrradianceCache`].
 
 use crate::cache::IrradianceCache;
-use crate::config::CacheConfig;
+use crate::config::{BrightnessSpacing, CacheConfig};
 use crate::error::ConfigError;
 use crate::geometry::Aabb;
 #[cfg(feature = "internals")]
@@ -83,6 +83,13 @@ impl<W: WeightFunction> CacheBuilder<W> {
         self
     }
 
+    /// Brightness spacing ([`CacheConfig::brightness_spacing`]); `None` turns it off.
+    #[must_use]
+    pub fn brightness_spacing(mut self, spacing: Option<BrightnessSpacing>) -> Self {
+        self.config.brightness_spacing = spacing;
+        self
+    }
+
     /// The weight function: a [`Weighting`] or your own [`WeightFunction`].
     #[must_use]
     pub fn weighting<V: WeightFunction>(self, weighting: V) -> CacheBuilder<V> {
@@ -96,6 +103,7 @@ impl<W: WeightFunction> CacheBuilder<W> {
                 gradients: c.gradients,
                 spacing: c.spacing,
                 contrast_threshold: c.contrast_threshold,
+                brightness_spacing: c.brightness_spacing,
             },
             octree: self.octree,
         }

@@ -4,6 +4,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use glam::Vec3;
 
+use crate::brightness::{RECORD_MEAN_MIN_RECORDS, ReferenceIrradiance, brightness_scale};
 use crate::config::CacheConfig;
 use crate::error::{CacheError, ConfigError, QueryError};
 use crate::geometry::Aabb;
@@ -328,7 +329,10 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         mode: CacheMode,
     ) -> Found {
         let widest = self.config.max_lookup_accuracy();
-        let accuracy = accuracy.min(widest);
+        let mut accuracy = accuracy.min(widest);
+        if mode == CacheMode::Fill {
+            accuracy *= self.brightness_scale_at(store, point, widest);
+        }
         let (Some(threshold), Some(pixel)) =
             (self.config.contrast_threshold, point.projected_pixel_size)
         else {
@@ -358,6 +362,35 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
             Contrast::Disagree if mode == CacheMode::Fill => Found::Disagreement,
             Contrast::Disagree => Found::Hit(answer),
         }
+    }
+
+    /// The first pass's scale on a at `point` under brightness spacing
+    /// ([`CacheConfig::brightness_spacing`]; 1 without it): from the irradiance the records
+    /// already cached give there at the second pass's accuracy `widest`, never from a record
+    /// about to be made.
+    fn brightness_scale_at<J: RecordIndex>(
+        &self,
+        store: &RecordStore<J>,
+        point: &QueryPoint,
+        widest: f32,
+    ) -> f32 {
+        let Some(spacing) = self.config.brightness_spacing else {
+            return 1.0;
+        };
+        let reference = match spacing.reference {
+            ReferenceIrradiance::Fixed(e) => e,
+            ReferenceIrradiance::RecordMean if store.len() >= RECORD_MEAN_MIN_RECORDS => {
+                store.mean_irradiance().unwrap_or(0.0)
+            }
+            ReferenceIrradiance::RecordMean => return 1.0,
+        };
+        interpolate(store, &self.config, point, widest).map_or(1.0, |wide| {
+            brightness_scale(
+                wide.irradiance.element_sum() / 3.0,
+                reference,
+                spacing.min_scale,
+            )
+        })
     }
 
     /// One atomic add per lookup: the lookup count is hits + misses.

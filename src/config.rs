@@ -1,6 +1,7 @@
 //! Cache configuration and its documented defaults: [`CacheConfig`], set through the
 //! [`CacheBuilder`](crate::CacheBuilder), and the types its fields take.
 
+pub use crate::brightness::{BrightnessSpacing, ReferenceIrradiance, brightness_scale};
 use crate::error::ConfigError;
 pub use crate::index::OctreeParams;
 pub use crate::record::GradientTerms;
@@ -38,6 +39,10 @@ pub struct CacheConfig<W = Weighting> {
     /// the rule then makes a record of nearly every pixel (docs/tuning.md). Default `None`
     /// (off); 0.5 is a good value.
     pub contrast_threshold: Option<f32>,
+    /// Brightness spacing ([`BrightnessSpacing`]): first-pass records closer together where
+    /// the irradiance is above a reference, so a bright part of the image does not carry
+    /// most of its squared error. Default `None` (a applies everywhere).
+    pub brightness_spacing: Option<BrightnessSpacing>,
 }
 
 impl Default for CacheConfig<Weighting> {
@@ -49,6 +54,7 @@ impl Default for CacheConfig<Weighting> {
             gradients: GradientTerms::BOTH,
             spacing: SpacingConfig::default(),
             contrast_threshold: None,
+            brightness_spacing: None,
         }
     }
 }
@@ -67,6 +73,9 @@ impl<W> CacheConfig<W> {
             && !(t.is_finite() && t > 0.0)
         {
             return Err(ConfigError::InvalidContrastThreshold(t));
+        }
+        if let Some(b) = &self.brightness_spacing {
+            b.validate()?;
         }
         self.spacing.limits.validate()
     }

@@ -108,6 +108,9 @@ pub enum ConfigError {
     InvalidMultiplier(f32),
     /// The contrast threshold, when set, must be finite and positive.
     InvalidContrastThreshold(f32),
+    /// Brightness spacing needs a fixed reference irradiance that is finite and positive and
+    /// a least scale in (0, 1].
+    InvalidBrightnessSpacing,
     /// Spacing limits must be finite, positive and `min <= max`.
     InvalidSpacingLimits {
         /// The lower limit given.
@@ -132,6 +135,10 @@ impl fmt::Display for ConfigError {
             Self::InvalidContrastThreshold(t) => {
                 write!(f, "contrast threshold must be finite and > 0, got {t}")
             }
+            Self::InvalidBrightnessSpacing => write!(
+                f,
+                "brightness spacing needs a finite, positive reference and a least scale in (0, 1]"
+            ),
             Self::InvalidSpacingLimits { min, max } => write!(
                 f,
                 "spacing limits must be finite, positive and min <= max, got [{min}, {max}]"

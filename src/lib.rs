@@ -151,7 +151,7 @@ mod rng;
 pub mod sampler;
 mod sync;
 internal_modules!(
-    cache, error, geometry, index, neighbor, spacing, stats, store, weight
+    brightness, cache, error, geometry, index, neighbor, spacing, stats, store, weight
 );
 
 pub use glam;

@@ -60,6 +60,8 @@ pub struct RecordStore<I = Octree> {
     /// Per-record stamps that deduplicate the candidates of one sphere search.
     stamps: Vec<u32>,
     generation: u32,
+    /// Σ over records of the mean of the irradiance's channels.
+    irradiance_sum: f64,
 }
 
 impl<I: RecordIndex> Default for RecordStore<I> {
@@ -84,6 +86,7 @@ impl<I: RecordIndex> RecordStore<I> {
             index,
             stamps: Vec::new(),
             generation: 0,
+            irradiance_sum: 0.0,
         }
     }
 
@@ -105,6 +108,11 @@ impl<I: RecordIndex> RecordStore<I> {
     /// Whether the store holds no record.
     pub fn is_empty(&self) -> bool {
         self.records.is_empty()
+    }
+
+    /// The mean over the records of their irradiance (mean of channels); `None` when empty.
+    pub fn mean_irradiance(&self) -> Option<f32> {
+        (!self.records.is_empty()).then(|| (self.irradiance_sum / self.records.len() as f64) as f32)
     }
 
     /// The spatial index.
@@ -134,6 +142,7 @@ impl<I: RecordIndex> RecordStore<I> {
         let id = RecordId(id);
         self.index.insert(id, record.position, support_radius);
         self.keys.push((record.position, support_radius));
+        self.irradiance_sum += f64::from(record.irradiance.element_sum() / 3.0);
         self.records.push(record);
         self.stamps.push(0);
         Ok(id)

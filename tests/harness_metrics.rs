@@ -1,7 +1,6 @@
 //! The time-vs-error harness's worst-1 % share measures of an image's dynamic range
 //! (`benches/time_vs_error/metrics.rs`), against values known in closed form.
 
-#[allow(dead_code)]
 #[path = "../examples/render/tracer/mod.rs"]
 mod tracer;
 

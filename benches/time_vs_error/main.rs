@@ -53,7 +53,8 @@
 //! heuristics in every cache run (`nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,
 //! `mult1`, `hat`, `ward`, `hessian`; `cap150`: R' from 1.5 to 150 px, the regime of
 //! Schwarzhaupt et al.; `rminX`: Rmin of X pixels; `fixedls`: the same light samples at every pixel;
-//! `contrast`, `contrast=T`: the contrast rule at t = 0.5 or T;
+//! `contrast`, `contrast=T`: the contrast rule at t = 0.5 or T; `bright`, `bright=E`: brightness
+//! spacing from the records' mean irradiance or with E_ref = E; `none`: nothing;
 //! comma-separated) and `TIME_VS_ERROR_DUMP` writes the best run's and the
 //! reference's indirect and full images as raw `f32` next to the CSV.
 
@@ -68,7 +69,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use irradiance_cache::config::{
-    DistanceMeasure, ErrorControl, HatProduct, SpacingLimits, Ward, Weighting,
+    BrightnessSpacing, DistanceMeasure, ErrorControl, HatProduct, ReferenceIrradiance,
+    SpacingLimits, Ward, Weighting,
 };
 use irradiance_cache::passes::PixelOrder;
 use irradiance_cache::record::GradientTerms;
@@ -555,9 +557,21 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
                     Ok(t) => s.cache.contrast_threshold = Some(t),
                     Err(_) => eprintln!("TIME_VS_ERROR_VARIANT: '{t}' needs a number"),
                 },
+                // bright, bright=E: brightness spacing from the records' mean, or E_ref = E.
+                "bright" => s.cache.brightness_spacing = Some(BrightnessSpacing::default()),
+                t if t.starts_with("bright=") => match t[7..].parse() {
+                    Ok(e) => {
+                        s.cache.brightness_spacing = Some(BrightnessSpacing {
+                            reference: ReferenceIrradiance::Fixed(e),
+                            ..BrightnessSpacing::default()
+                        })
+                    }
+                    Err(_) => eprintln!("TIME_VS_ERROR_VARIANT: '{t}' needs a number"),
+                },
                 "hat" => s.cache.weighting = Weighting::HatProduct(HatProduct::default()),
                 "ward" => s.cache.weighting = Weighting::Ward(Ward),
                 "hessian" => s.cache.spacing.error_control = ErrorControl::Hessian,
+                "none" => {}
                 other => eprintln!("TIME_VS_ERROR_VARIANT: unknown variant '{other}'"),
             }
         }

@@ -27,7 +27,8 @@ use std::time::Instant;
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use irradiance_cache::config::{
-    DistanceMeasure, ErrorControl, HatProduct, SpacingLimits, TabellionLamorlette, Ward, Weighting,
+    BrightnessSpacing, DistanceMeasure, ErrorControl, HatProduct, ReferenceIrradiance,
+    SpacingLimits, TabellionLamorlette, Ward, Weighting,
 };
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::passes::PixelOrder;
@@ -264,6 +265,11 @@ struct Args {
     /// gets its own record (try 0.5, for low-noise records) [default: off]; 0 turns it off.
     #[arg(long)]
     contrast: Option<f32>,
+    /// Brightness spacing: first-pass records closer where the irradiance is above a
+    /// reference, `mean` (the records' mean irradiance), a number (a fixed reference
+    /// irradiance) or `off` [default: off].
+    #[arg(long)]
+    brightness_spacing: Option<String>,
     /// Polar cells M of the hemisphere sampler [default: 16].
     #[arg(long)]
     polar: Option<u32>,
@@ -406,6 +412,18 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
     if let Some(t) = args.contrast {
         c.contrast_threshold = (t != 0.0).then_some(t);
     }
+    if let Some(b) = &args.brightness_spacing {
+        c.brightness_spacing = match b.as_str() {
+            "off" => None,
+            "mean" => Some(BrightnessSpacing::default()),
+            e => Some(BrightnessSpacing {
+                reference: ReferenceIrradiance::Fixed(e.parse().map_err(|_| {
+                    format!("--brightness-spacing takes mean, off or a number, got '{e}'")
+                })?),
+                ..BrightnessSpacing::default()
+            }),
+        };
+    }
     if let Some(w) = args.weight {
         c.weighting = match w {
             WeightArg::Ward => Weighting::Ward(Ward),
@@ -505,6 +523,7 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
         gradients: c.gradients,
         spacing: c.spacing,
         contrast_threshold: c.contrast_threshold,
+        brightness_spacing: c.brightness_spacing,
     }
     .validate()
     .map_err(|e| format!("invalid cache configuration: {e}"))?;
@@ -703,7 +722,8 @@ fn summarize(
         );
         let _ = writeln!(
             s,
-            "cache: a = {}, second-pass × {}, contrast threshold {:?}, {:?}, \
+            "cache: a = {}, second-pass × {}, contrast threshold {:?}, brightness spacing {:?}, \
+             {:?}, \
              gradients rot {} trans {}, {:?} error control, {:?}, limits {:?}, \
              neighbor clamping {}, gradient limit {}, {}×{} cells, \
              {} light samples per record ray, {} pass(es), first pass {:?}, second pass {:?}, \
@@ -711,6 +731,7 @@ fn summarize(
             c.accuracy,
             c.second_pass_multiplier,
             c.contrast_threshold,
+            c.brightness_spacing,
             c.weighting,
             on_off(c.gradients.rotational),
             on_off(c.gradients.translational),

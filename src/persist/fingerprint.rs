@@ -22,7 +22,8 @@ use crate::weight::{HatProduct, TabellionLamorlette, Ward, WeightFunction, Weigh
 ///   counts and seed, which the caller folds into `user` (see [`UserFingerprint`]).
 ///
 /// Left out because they only affect lookups: the second-pass multiplier and the gradient
-/// terms (`crate::GradientTerms`).
+/// terms (`crate::GradientTerms`); and because they only decide where the first pass puts
+/// records, not what a record holds: the contrast rule and brightness spacing.
 ///
 /// Two fingerprints are equal when every part is equal bit for bit (so +0.0 and −0.0
 /// differ): a renderer that computes its parameters the same way gets the same fingerprint.

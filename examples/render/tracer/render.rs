@@ -23,7 +23,9 @@
 
 use std::time::{Duration, Instant};
 
-use irradiance_cache::config::{ErrorControl, SpacingConfig, SpacingLimits, Weighting};
+use irradiance_cache::config::{
+    BrightnessSpacing, ErrorControl, SpacingConfig, SpacingLimits, Weighting,
+};
 use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::passes::{PixelOrder, pixel_order};
 use irradiance_cache::persist::UserFingerprint;
@@ -70,6 +72,8 @@ pub struct CacheSettings {
     pub second_pass_multiplier: f32,
     /// The contrast rule ([`irradiance_cache::CacheConfig::contrast_threshold`]).
     pub contrast_threshold: Option<f32>,
+    /// Brightness spacing ([`irradiance_cache::CacheConfig::brightness_spacing`]).
+    pub brightness_spacing: Option<BrightnessSpacing>,
     pub weighting: Weighting,
     pub gradients: GradientTerms,
     pub spacing: SpacingConfig,
@@ -146,6 +150,7 @@ impl Default for CacheSettings {
             accuracy: config.accuracy,
             second_pass_multiplier: config.second_pass_multiplier,
             contrast_threshold: config.contrast_threshold,
+            brightness_spacing: config.brightness_spacing,
             weighting: config.weighting,
             gradients: config.gradients,
             spacing: config.spacing,
@@ -369,6 +374,7 @@ pub fn build_cache(scene: &Scene, settings: &RenderSettings) -> IrradianceCache 
         .accuracy(c.accuracy)
         .second_pass_multiplier(c.second_pass_multiplier)
         .contrast_threshold(c.contrast_threshold)
+        .brightness_spacing(c.brightness_spacing)
         .gradients(c.gradients)
         .spacing(spacing)
         .weighting(c.weighting)
