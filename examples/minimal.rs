@@ -86,9 +86,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         };
                         // Pixel footprint: world distance × pixel angle / √cos(view angle),
                         // the stretch capped at √2 (docs/integration.md).
-                        let stretch = normal.dot(-dir).max(0.5).sqrt();
                         let query = QueryPoint::new(eye + dir * t, normal)
-                            .with_pixel_size(t * pixel_angle / stretch)
+                            .with_pinhole_pixel_size(t, pixel_angle, normal.dot(-dir))
                             .with_pixel([x, y]);
                         let e = cache.get_or_insert_with(&query, &mut &*samplers);
                         *pixel = e.map_or(0.0, |e| e.irradiance().x / PI);

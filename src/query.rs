@@ -110,12 +110,28 @@ impl QueryPoint {
     /// The same query with a projected pixel size: the world-space size of one pixel's
     /// footprint at the point, `distance · pixel_angle / √max(cos θ_view, 0.5)` for a pinhole
     /// camera (the side of a square of the footprint's area, stretched at most √2 at grazing
-    /// angles), with `distance` the world distance from the eye (`t · ‖d‖` for an
-    /// unnormalised camera ray direction d); see docs/integration.md, "Conventions".
+    /// angles; [`with_pinhole_pixel_size`](Self::with_pinhole_pixel_size) computes it), with
+    /// `distance` the world distance from the eye (`t · ‖d‖` for an unnormalised camera ray
+    /// direction d); see docs/integration.md, "Conventions".
     #[must_use]
     pub fn with_pixel_size(mut self, size: f32) -> Self {
         self.projected_pixel_size = Some(size);
         self
+    }
+
+    /// The same query with the projected pixel size of a pinhole camera,
+    /// [`pinhole_pixel_size`]`(distance, pixel_angle, cos_view)`.
+    ///
+    /// ```
+    /// use irradiance_cache::{QueryPoint, glam::Vec3};
+    ///
+    /// // 2 units from the eye, 1 mrad pixels, seen head-on: a footprint 2 mm wide.
+    /// let q = QueryPoint::new(Vec3::ZERO, Vec3::Z).with_pinhole_pixel_size(2.0, 1e-3, 1.0);
+    /// assert_eq!(q.projected_pixel_size, Some(2e-3));
+    /// ```
+    #[must_use]
+    pub fn with_pinhole_pixel_size(self, distance: f32, pixel_angle: f32, cos_view: f32) -> Self {
+        self.with_pixel_size(pinhole_pixel_size(distance, pixel_angle, cos_view))
     }
 
     /// The same query with an image pixel.
@@ -500,9 +516,51 @@ pub struct Contributors {
     pub nearest_irradiance: Vec3,
 }
 
+/// The least |cos θ_view| [`pinhole_pixel_size`] divides by: a stretch of at most √2.
+pub const GRAZING_COS_FLOOR: f32 = 0.5;
+
+/// The projected pixel size of a pinhole camera at a hit `distance` away (world units, from
+/// the eye) on a surface whose normal makes cosine `cos_view` with the direction to the eye,
+/// for pixels of angular size `pixel_angle` (radians; √Ω for a pixel of solid angle Ω):
+///
+/// `distance · pixel_angle / √max(|cos θ_view|, GRAZING_COS_FLOOR)`,
+///
+/// the side of a square of the footprint's area, d²Ω / |cos θ|, with the stretch along the
+/// slope held to √2: Rmin and Rmax count in this size, and an unbounded stretch lets a record
+/// at the mouth of a crack seen edge-on cover its dark depth (docs/tuning.md §4). A NaN
+/// cosine counts as the floor; a bad distance or angle gives a bad size, which
+/// [`QueryPoint::from_query`] ignores.
+///
+/// ```
+/// use irradiance_cache::query::pinhole_pixel_size;
+///
+/// assert_eq!(pinhole_pixel_size(4.0, 0.01, 1.0), 0.04);
+/// let grazing = pinhole_pixel_size(4.0, 0.01, 0.01); // stretched at most √2
+/// assert!((grazing - 0.04 * 2f32.sqrt()).abs() < 1e-7);
+/// ```
+pub fn pinhole_pixel_size(distance: f32, pixel_angle: f32, cos_view: f32) -> f32 {
+    distance * pixel_angle / cos_view.abs().max(GRAZING_COS_FLOOR).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_pinhole_pixel_size_stretches_as_one_over_root_cosine_up_to_root_two() {
+        let head_on = pinhole_pixel_size(3.0, 0.002, 1.0);
+        assert!((head_on - 0.006).abs() < 1e-9);
+        let at_60_degrees = pinhole_pixel_size(3.0, 0.002, 0.5);
+        assert!((at_60_degrees / head_on - 2f32.sqrt()).abs() < 1e-6);
+        // Beyond the floor, either side, and for a NaN cosine: the √2 cap.
+        for cos in [0.3, 0.01, 0.0, -0.01, -1.0, f32::NAN] {
+            let size = pinhole_pixel_size(3.0, 0.002, cos);
+            let expected = if cos == -1.0 { head_on } else { at_60_degrees };
+            assert!((size - expected).abs() < 1e-9, "cos {cos}: {size}");
+        }
+        let q = QueryPoint::new(Vec3::ZERO, Vec3::Z).with_pinhole_pixel_size(3.0, 0.002, 0.0);
+        assert_eq!(q.projected_pixel_size, Some(at_60_degrees));
+    }
 
     #[test]
     fn reuse_follows_the_class_rule() {

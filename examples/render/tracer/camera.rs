@@ -13,7 +13,8 @@ use irradiance_cache::glam::{Vec2, Vec3};
 /// mouth of a crack seen edge-on cover its dark depth (Veach Ajar's gap between the door and
 /// its frame); a floor of 0.5 gave the lowest error and worst-1 % share of the floors 0.01,
 /// 0.1, 0.25, 0.5 and 1 there, for fewer records than no stretch at all (docs/benchmarks.md).
-pub const GRAZING_COS_FLOOR: f32 = 0.5;
+/// The library's, which its `pinhole_pixel_size` uses too.
+pub const GRAZING_COS_FLOOR: f32 = irradiance_cache::query::GRAZING_COS_FLOOR;
 
 /// Where a camera is and where it looks.
 #[derive(Clone, Copy, Debug, PartialEq)]
