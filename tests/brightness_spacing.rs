@@ -198,4 +198,16 @@ proptest::proptest! {
             proptest::prop_assert!(brightness_scale(e * f, reference, min_scale) <= s);
         }
     }
+
+    /// Whatever the least scale (the configuration refuses a bad one, the function does not
+    /// rely on it): no panic, and a finite s in [0, 1].
+    #[test]
+    fn any_least_scale_gives_a_scale_in_the_unit_interval(
+        e in proptest::num::f32::ANY,
+        reference in proptest::num::f32::ANY,
+        min_scale in proptest::num::f32::ANY,
+    ) {
+        let s = brightness_scale(e, reference, min_scale);
+        proptest::prop_assert!(s.is_finite() && (0.0..=1.0).contains(&s), "{s}");
+    }
 }
