@@ -330,24 +330,33 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
     ) -> Found {
         let widest = self.config.max_lookup_accuracy();
         let mut accuracy = accuracy.min(widest);
-        if mode == CacheMode::Fill {
-            accuracy *= self.brightness_scale_at(store, point, widest);
+        let contrast_rule = self
+            .config
+            .contrast_threshold
+            .zip(point.projected_pixel_size);
+        let brightness = mode == CacheMode::Fill && self.config.brightness_spacing.is_some();
+        // The blend the second pass will make here (at a · multiplier), computed once: the
+        // contrast rule judges its records, brightness spacing reads its irradiance.
+        let wide = if contrast_rule.is_some() || brightness {
+            blend(store, &self.config, point, widest, contrast_rule.is_some())
+        } else {
+            None
+        };
+        if brightness {
+            accuracy *= self.brightness_scale_at(store, wide.as_ref());
         }
-        let (Some(threshold), Some(pixel)) =
-            (self.config.contrast_threshold, point.projected_pixel_size)
-        else {
+        let Some((threshold, pixel)) = contrast_rule else {
             return interpolate(store, &self.config, point, accuracy).map_or(Found::Miss, Found::Hit);
         };
-        let narrow_is_judged = accuracy >= widest;
-        let Some(interpolation) = blend(store, &self.config, point, accuracy, narrow_is_judged)
-        else {
+        let narrow = if accuracy >= widest {
+            wide
+        } else {
+            interpolate(store, &self.config, point, accuracy)
+        };
+        let Some(interpolation) = narrow else {
             return Found::Miss;
         };
-        let judged = if narrow_is_judged {
-            interpolation
-        } else {
-            blend(store, &self.config, point, widest, true).unwrap_or(interpolation)
-        };
+        let judged = wide.unwrap_or(interpolation);
         // The answer reports the records the rule judged.
         let answer = Interpolation {
             contributors: judged.contributors,
@@ -364,15 +373,14 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
         }
     }
 
-    /// The first pass's scale on a at `point` under brightness spacing
-    /// ([`CacheConfig::brightness_spacing`]; 1 without it): from the irradiance the records
-    /// already cached give there at the second pass's accuracy `widest`, never from a record
+    /// The first pass's scale on a under brightness spacing
+    /// ([`CacheConfig::brightness_spacing`]; 1 without it) at a point where the records
+    /// already cached blend to `wide` at the second pass's accuracy, never from a record
     /// about to be made.
     fn brightness_scale_at<J: RecordIndex>(
         &self,
         store: &RecordStore<J>,
-        point: &QueryPoint,
-        widest: f32,
+        wide: Option<&Interpolation>,
     ) -> f32 {
         let Some(spacing) = self.config.brightness_spacing else {
             return 1.0;
@@ -384,7 +392,7 @@ impl<W: WeightFunction, I: RecordIndex> IrradianceCache<W, I> {
             }
             ReferenceIrradiance::RecordMean => return 1.0,
         };
-        interpolate(store, &self.config, point, widest).map_or(1.0, |wide| {
+        wide.map_or(1.0, |wide| {
             brightness_scale(
                 wide.irradiance.element_sum() / 3.0,
                 reference,
