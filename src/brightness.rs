@@ -16,9 +16,10 @@
 //!
 //! so records are placed up to 1/s_min² times as densely where E > E_ref, and none
 //! differently elsewhere. The second pass still blends at a · multiplier, so a pixel there
-//! averages more records: their noise and the split sphere's error both shrink by about s.
-//! The scale comes from the records already cached, never from the record about to be
-//! made, so a record's own noise cannot choose its weight in the image (no bias).
+//! averages about 1/s² times the records and their noise shrinks by about s (the blend's
+//! footprints, and so its interpolation error, stay as they were). The scale comes from the
+//! records already cached, never from the record about to be made, so a record's own noise
+//! cannot choose its footprint; what is left is a second-order bias (docs/design.md).
 
 use crate::error::ConfigError;
 
