@@ -26,7 +26,8 @@ pub struct HemisphereEstimate {
     /// Rays whose radiance or distance had to be sanitised (NaN, infinite or negative).
     pub invalid_samples: u32,
     /// The point touched another surface and the hemisphere was sampled again from beside
-    /// it ([`StratifiedParams::contact_pixels`](crate::sampler::StratifiedParams::contact_pixels)).
+    /// it ([`StratifiedParams::contact_pixels`](crate::sampler::StratifiedParams::contact_pixels));
+    /// the estimate is the moved one if that left the contact, else the first.
     pub contact_resampled: bool,
     /// The tangent-plane Hessian of the relative irradiance, for Hessian-based error control
     /// (`hessian`); `None` when the sampler does not compute it. When present,

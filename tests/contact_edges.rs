@@ -231,3 +231,54 @@ fn points_on_an_edge_with_averaged_normals_give_records_like_their_neighbours() 
         );
     }
 }
+
+/// A ceiling z = 0 (facing −z) with a single-sided panel 0.1 below it over x ≥ 0, as a
+/// Cornell-box light hangs just under its ceiling; the panel's top is a black back face and
+/// the room below is radiance 1. A camera ray grazing past the panel's edge lands on the
+/// ceiling in the thin gap above it; its closest hit is the panel straight below.
+fn gap_caster(ray: &SampleRay) -> SampleResult {
+    let o = ray.origin;
+    let d = ray.direction;
+    if d.z < 0.0 {
+        let t = (-0.1 - o.z) / d.z;
+        let x = o.x + t * d.x;
+        if t >= 0.0 && (0.0..=10.0).contains(&x) {
+            return SampleResult::hit_back_face(t, Vec3::ZERO);
+        }
+    }
+    SampleResult::escaped(Vec3::ONE)
+}
+
+/// Moving a point in a thin gap "away from" a contact straight below it can only take it
+/// deeper into the gap, where every ray meets the panel (E ≈ 0, a black record). The sampler
+/// keeps the moved hemisphere only if its closest hit is farther than the first one's: for
+/// every jitter seed the estimate is the gap point's own (as without contact handling) or
+/// one from outside the gap, never darker.
+#[test]
+fn a_point_in_a_thin_gap_is_not_moved_deeper_into_it() {
+    let sampler = |seed, contact_pixels| {
+        StratifiedSampler::new(
+            gap_caster,
+            StratifiedParams {
+                seed,
+                contact_pixels,
+                ..StratifiedParams::default()
+            },
+        )
+        .expect("valid sampler parameters")
+    };
+    for seed in 0..16 {
+        let (mut handled, mut unhandled) = (sampler(seed, 0.05), sampler(seed, 0.0));
+        for x in [0.02, 0.05, 0.1] {
+            let point = QueryPoint::new(Vec3::new(x, 0.0, 0.0), -Vec3::Z).with_pixel_size(4.0);
+            let (e, own) = (handled.sample(&point), unhandled.sample(&point));
+            assert!(e.contact_resampled, "seed {seed}, x = {x}: a contact");
+            assert!(
+                e.irradiance.x >= own.irradiance.x && own.irradiance.x > 0.1 * PI,
+                "seed {seed}, x = {x}: E = {} against the point's own {}",
+                e.irradiance.x,
+                own.irradiance.x
+            );
+        }
+    }
+}

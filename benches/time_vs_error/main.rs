@@ -54,7 +54,8 @@
 //! `mult1`, `hat`, `ward`, `hessian`; `cap150`: R' from 1.5 to 150 px, the regime of
 //! Schwarzhaupt et al.; `rminX`: Rmin of X pixels; `fixedls`: the same light samples at every pixel;
 //! `contrast`, `contrast=T`: the contrast rule at t = 0.5 or T; `bright`, `bright=E`: brightness
-//! spacing from the records' mean irradiance or with E_ref = E; `none`: nothing;
+//! spacing from the records' mean irradiance or with E_ref = E, `bmin=S` after it: its least
+//! scale S; `none`: nothing;
 //! comma-separated) and `TIME_VS_ERROR_DUMP` writes the best run's and the
 //! reference's indirect and full images as raw `f32` next to the CSV.
 
@@ -568,6 +569,13 @@ fn cache_settings(a: f32, polar: u32, azimuthal: u32, light_samples: u32) -> Ren
                     }
                     Err(_) => eprintln!("TIME_VS_ERROR_VARIANT: '{t}' needs a number"),
                 },
+                // bmin=S: brightness spacing's least scale S (after `bright` or `bright=E`).
+                t if t.starts_with("bmin=") => {
+                    match (t[5..].parse(), &mut s.cache.brightness_spacing) {
+                        (Ok(m), Some(b)) => b.min_scale = m,
+                        _ => eprintln!("TIME_VS_ERROR_VARIANT: '{t}' needs a number, after bright"),
+                    }
+                }
                 "hat" => s.cache.weighting = Weighting::HatProduct(HatProduct::default()),
                 "ward" => s.cache.weighting = Weighting::Ward(Ward),
                 "hessian" => s.cache.spacing.error_control = ErrorControl::Hessian,

@@ -250,12 +250,7 @@ impl HemisphereGrid {
     /// parallel to it, their azimuths spread over a half-circle and a mean mostly cancels;
     /// the closest one leaves the wall most steeply.
     pub fn away_from_contacts(&self, contact: f32) -> Option<Vec3> {
-        // NaN distances are sanitised to escaped in `estimate`; `total_cmp` puts them last.
-        let closest = self
-            .cells
-            .iter()
-            .filter(|c| !c.below_surface && !c.distance.is_nan())
-            .min_by(|a, b| a.distance.total_cmp(&b.distance))?;
+        let closest = self.closest_hit()?;
         if closest.distance >= contact {
             return None;
         }
@@ -266,6 +261,16 @@ impl HemisphereGrid {
         } else {
             -tangential
         })
+    }
+
+    /// The traced cell with the closest hit (`None` if no cell above the surface was
+    /// traced). NaN distances are sanitised to escaped in `estimate`; `total_cmp` puts them
+    /// last.
+    pub(crate) fn closest_hit(&self) -> Option<&HemisphereCell> {
+        self.cells
+            .iter()
+            .filter(|c| !c.below_surface && !c.distance.is_nan())
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
     }
 
     fn to_world(&self, v: Vec2) -> Vec3 {

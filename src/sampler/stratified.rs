@@ -165,7 +165,9 @@ pub struct StratifiedParams {
     /// zero-radius outlier). The sampler then traces the hemisphere again from the point
     /// moved ten times this distance along the tangent plane away from the close hits — half
     /// a pixel at the default 0.05, inside the pixel the sample stands for — and reports
-    /// [`HemisphereEstimate::contact_resampled`]. Used for queries with a pixel size; 0
+    /// [`HemisphereEstimate::contact_resampled`]. The moved hemisphere is kept only if its
+    /// closest hit is farther than the first one's (a point in a thin gap, whose closest hit
+    /// lies along the normal, keeps its own). Used for queries with a pixel size; 0
     /// disables it.
     pub contact_pixels: f32,
     /// The same threshold in world units, for queries without a pixel size. Default 0 (off:
@@ -332,7 +334,16 @@ impl<C: RayCaster> HemisphereSampler for StratifiedSampler<C> {
             Some(point.position + away * (10.0 * contact))
         });
         if let Some(origin) = moved {
+            // Keep the moved hemisphere only if it left the contact: its closest hit farther
+            // than the first one's. In a thin gap (a panel just under a ceiling) the closest
+            // hit lies along the normal and any move goes deeper in, towards a black record.
+            let first = self.grid.clone();
+            let closest =
+                |g: &HemisphereGrid| g.closest_hit().map_or(f32::INFINITY, |c| c.distance);
             self.trace_grid(point, origin, seed);
+            if !(closest(&self.grid) > closest(&first)) {
+                self.grid = first;
+            }
         }
         let mut estimate = self.grid.estimate(self.params.grazing_angle);
         estimate.contact_resampled = moved.is_some();
