@@ -361,7 +361,10 @@ pub fn render_with_cache(
 pub fn build_cache(scene: &Scene, settings: &RenderSettings) -> IrradianceCache {
     let c = &settings.cache;
     let mut spacing = c.spacing;
-    let sky_in_cache = settings.sky_in_cache.unwrap_or(scene.features().sky);
+    // The sky alone decides the default; `scene.features()` would walk every triangle.
+    let sky_in_cache = settings
+        .sky_in_cache
+        .unwrap_or(scene.lights.sky().is_some());
     if let (true, Some(sky_min), SpacingLimits::Pixels { min, max }) =
         (sky_in_cache, c.sky_min_pixels, spacing.limits)
     {
