@@ -14,6 +14,28 @@ pub struct Series<'a> {
     pub line: bool,
 }
 
+impl<'a> Series<'a> {
+    /// A series drawn as a line through its points.
+    pub fn line(label: &'a str, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self {
+            label,
+            points,
+            color,
+            line: true,
+        }
+    }
+
+    /// A series drawn as markers only.
+    pub fn markers(label: &'a str, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Self {
+            label,
+            points,
+            color,
+            line: false,
+        }
+    }
+}
+
 /// Writes a log-log plot of every series to `path` (PNG).
 pub fn time_vs_error(path: &Path, title: &str, series: &[Series]) -> Result<(), String> {
     // A font from the `dejavu` crate: no system fonts needed.

@@ -1,0 +1,138 @@
+//! The first steps: the scene, its view, and the reference with its noise.
+
+use std::path::Path;
+
+use crate::metrics::{
+    Reference, bias_noise, dynamic_range_share, noise_worst_percent_share, power_noise_share,
+    reference_noise,
+};
+use crate::options::{CameraOverrides, Options};
+use crate::reference;
+use crate::tracer::camera::{Camera, CameraPose};
+use crate::tracer::light::LightSelection;
+use crate::tracer::mitsuba::{Conductors, load_mitsuba};
+use crate::tracer::scene::Scene;
+
+/// Draws averaged for [`power_noise_share`].
+pub const NOISE_SHARE_DRAWS: u32 = 8;
+
+/// The scene and the view every render of the study shares.
+pub struct View {
+    pub scene: Scene,
+    pub camera: Camera,
+}
+
+impl View {
+    /// Loads the options' scene and frames it; prints what it is.
+    pub fn load(options: &Options) -> Result<Self, String> {
+        let scene = load_scene(&options.scene)?;
+        let (width, height) = image_size(options, &scene);
+        let camera = camera_for(&scene, &options.camera, width, height);
+        let p = camera.pose;
+        println!(
+            "scene '{}' ({} triangles), {width}x{height}, {} threads{}; camera eye {:?} \
+             target {:?} fov {:.2}",
+            scene.name,
+            scene.triangle_count(),
+            rayon::current_num_threads(),
+            if options.quick { ", quick" } else { "" },
+            p.eye.to_array(),
+            p.target.to_array(),
+            p.fov_degrees
+        );
+        Ok(Self { scene, camera })
+    }
+
+    /// The file stem of the outputs: `<scene>-<width>x<height>`, the scene's name made
+    /// file-safe.
+    pub fn stem(&self) -> String {
+        format!(
+            "{}-{}x{}",
+            self.scene
+                .name
+                .replace(|c: char| !c.is_ascii_alphanumeric(), "-"),
+            self.camera.width,
+            self.camera.height
+        )
+    }
+}
+
+fn load_scene(name: &str) -> Result<Scene, String> {
+    let data = match crate::tracer::procedural::procedural_scene(name) {
+        Some(scene) => scene?,
+        None if name.ends_with(".xml") => load_mitsuba(Path::new(name), Conductors::Diffuse)?.0,
+        None => crate::tracer::obj::load_obj(Path::new(name))?.0,
+    };
+    Ok(Scene::build(data, LightSelection::Power))
+}
+
+/// The image size: the options', else `side`² pixels at the aspect ratio of the scene's
+/// film (width rounded to a multiple of 16), `side` = 128 quick, 256 otherwise.
+fn image_size(options: &Options, scene: &Scene) -> (u32, u32) {
+    let side = if options.quick { 128.0 } else { 256.0 };
+    let aspect = scene
+        .resolution
+        .filter(|&(w, h)| w > 0 && h > 0)
+        .map_or(1.0, |(w, h)| f64::from(w) / f64::from(h));
+    let w = options
+        .width
+        .unwrap_or(((side * aspect.sqrt() / 16.0).round() * 16.0) as u32)
+        .max(1);
+    let h = options
+        .height
+        .unwrap_or(((f64::from(w) / aspect).round() as u32).max(1));
+    (w, h)
+}
+
+/// The scene's camera (or one framing its bounds) with the overrides.
+fn camera_for(scene: &Scene, overrides: &CameraOverrides, width: u32, height: u32) -> Camera {
+    let fov = overrides
+        .fov
+        .or(scene.camera.map(|c| c.fov_degrees))
+        .unwrap_or(50.0);
+    let base = scene
+        .camera
+        .unwrap_or_else(|| CameraPose::framing(&scene.bounds, fov));
+    let pose = CameraPose {
+        eye: overrides.eye.unwrap_or(base.eye),
+        target: overrides.target.unwrap_or(base.target),
+        up: overrides.up.unwrap_or(base.up),
+        fov_degrees: fov,
+    };
+    Camera::new(pose, width, height)
+}
+
+/// The converged reference (loaded or rendered, [`reference::get`]); prints its own noise
+/// and what its dynamic range alone puts in the worst 1 % of the pixels.
+pub fn reference(options: &Options, view: &View) -> Reference {
+    let reference = reference::get(
+        &options.out,
+        &view.scene,
+        &view.camera,
+        options.reference_spp,
+    );
+    println!(
+        "reference: {} spp; own noise {:.3}% (indirect), {:.3}% (full), subtracted below; \
+         its uncertainty on the bias ±{:.3}%; its noisiest 1 % of pixels hold {:.1}% of its \
+         indirect noise (a perfect render's worst-1 % share is at least that)",
+        reference.spp,
+        100.0 * reference_noise(&reference.indirect, &reference.indirect_variance),
+        100.0 * reference_noise(&reference.full, &reference.full_variance),
+        100.0 * bias_noise(&reference.indirect, &reference.indirect_variance),
+        100.0 * noise_worst_percent_share(&reference.indirect_variance)
+    );
+    let noise_share =
+        |exponent| 100.0 * power_noise_share(&reference.indirect, exponent, NOISE_SHARE_DRAWS);
+    println!(
+        "its dynamic range: an error of the same relative size at every pixel would put \
+         {:.1}% of its square in the worst 1 % of the pixels; independent Gaussian noise of \
+         size ∝ value^α would put {:.1} / {:.1} / {:.1} / {:.1}% there for α = 1 / 0.75 / 0.5 \
+         / 0 (the same relative error everywhere … the same absolute error)",
+        100.0 * dynamic_range_share(&reference.indirect),
+        noise_share(1.0),
+        noise_share(0.75),
+        noise_share(0.5),
+        noise_share(0.0)
+    );
+    reference
+}
