@@ -111,21 +111,7 @@ pub fn write(
         r.full
     })?;
 
-    if let Some((_, best)) = &cache.best {
-        let error_path = out.join(format!("{stem}-error.png"));
-        metrics::error_image(&best.indirect, &reference.indirect)
-            .to_srgb8(0.0)
-            .write_png(&error_path)
-            .map_err(|e| e.to_string())?;
-        println!(
-            "wrote {} (indirect error of the best cache run)",
-            error_path.display()
-        );
-        if options.dump {
-            let best_full = &cache.best_full_image.as_ref().expect("a cache run").1;
-            dump(out, &stem, &best.indirect, best_full, reference)?;
-        }
-    }
+    write_images(options, &stem, reference, cache)?;
     let plot_path = out.join(format!("{stem}.png"));
     let (width, height) = (view.camera.width, view.camera.height);
     let title = format!(
@@ -154,6 +140,33 @@ pub fn write(
     let scene = &view.scene.name;
     println!("{scene} bias: {:.2}%", 100.0 * worst_bias);
     println!("{scene} equal-error speedup vs path tracing: {speedup:.1}x");
+    Ok(())
+}
+
+/// The best cache run's indirect error as a false-colour PNG; with `--dump` the raw images
+/// too ([`dump`]).
+fn write_images(
+    options: &Options,
+    stem: &str,
+    reference: &Reference,
+    cache: &CacheRuns,
+) -> Result<(), String> {
+    let Some((_, best)) = &cache.best else {
+        return Ok(());
+    };
+    let error_path = options.out.join(format!("{stem}-error.png"));
+    metrics::error_image(&best.indirect, &reference.indirect)
+        .to_srgb8(0.0)
+        .write_png(&error_path)
+        .map_err(|e| e.to_string())?;
+    println!(
+        "wrote {} (indirect error of the best cache run)",
+        error_path.display()
+    );
+    if options.dump {
+        let best_full = &cache.best_full_image.as_ref().expect("a cache run").1;
+        dump(&options.out, stem, &best.indirect, best_full, reference)?;
+    }
     Ok(())
 }
 
