@@ -23,9 +23,6 @@
 //! over all pixels and over the corner zone where records are raised to Rmin) and writes
 //! false-colour error images to `docs/images/corner-*.png`. See `docs/robustness.md`.
 
-#[path = "render/tracer/mod.rs"]
-mod tracer;
-
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -34,16 +31,16 @@ use irradiance_cache::record::GradientTerms;
 use irradiance_cache::{
     HemisphereSampler, QueryPoint, SampleRay, SampleResult, StratifiedParams, StratifiedSampler,
 };
+use irradiance_cache_tracer::camera::{Camera, CameraPose};
+use irradiance_cache_tracer::image::{Image, Rgb8};
+use irradiance_cache_tracer::integrator::{Integrator, RecordCaster};
+use irradiance_cache_tracer::light::{LightSelection, Sky, Sun};
+use irradiance_cache_tracer::material::Material;
+use irradiance_cache_tracer::procedural::corner;
+use irradiance_cache_tracer::ray::Ray;
+use irradiance_cache_tracer::render::{IntegratorKind, RenderSettings, cache_fingerprint, render};
+use irradiance_cache_tracer::scene::{Scene, SceneData, Triangle};
 use rayon::prelude::*;
-use tracer::camera::{Camera, CameraPose};
-use tracer::image::{Image, Rgb8};
-use tracer::integrator::{Integrator, RecordCaster};
-use tracer::light::{LightSelection, Sky, Sun};
-use tracer::material::Material;
-use tracer::procedural::corner;
-use tracer::ray::Ray;
-use tracer::render::{IntegratorKind, RenderSettings, cache_fingerprint, render};
-use tracer::scene::{Scene, SceneData, Triangle};
 
 /// Default image edge in pixels.
 const SIZE: u32 = 160;

@@ -289,7 +289,8 @@ fn the_examples_use_only_the_public_api() {
     while let Some(dir) = stack.pop() {
         for entry in fs::read_dir(&dir).expect("examples/").flatten() {
             let path = entry.path();
-            if path.is_dir() {
+            // The tracer's own tests, like this crate's tests/, may still reach internals.
+            if path.is_dir() && !path.ends_with("tracer/tests") {
                 stack.push(path);
             } else if path.extension().is_some_and(|e| e == "rs") {
                 files.push(path);

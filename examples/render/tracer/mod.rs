@@ -1,30 +1,4 @@
-//! A small CPU ray tracer built on the `irradiance-cache` crate's public API.
-//!
-//! One concept per module:
-//! * [`scene`]: triangles, materials, emitters, sky and motion; [`obj`]: OBJ/MTL in and out;
-//!   [`mitsuba`]: a Mitsuba 0.5 XML subset;
-//!   [`procedural`]: the named test scenes;
-//! * [`bvh`]: obvhs CWBVH closest-hit and occlusion queries; [`ray`]: rays, hits and
-//!   self-intersection-free spawning;
-//! * [`camera`]: pinhole camera and projected pixel size; [`material`]: Lambertian +
-//!   normalized Phong BSDF; [`light`]: emitter sampling; [`sampling`]: warps;
-//! * [`integrator`]: `path` and `ic` shading and the cache's ray caster;
-//!   [`render`]: the passes; [`image`]: EXR/PNG output and debug images.
-//!
-//! Tests and benches include this tree with
-//! `#[path = "../examples/render/tracer/mod.rs"] mod tracer;` and use what they need.
-#![allow(dead_code)]
-
-pub mod bvh;
-pub mod camera;
-pub mod image;
-pub mod integrator;
-pub mod light;
-pub mod material;
-pub mod mitsuba;
-pub mod obj;
-pub mod procedural;
-pub mod ray;
-pub mod render;
-pub mod sampling;
-pub mod scene;
+//! Temporary shim (issue 23): the tracer is the crate `irradiance-cache-tracer` in
+//! `examples/tracer/`. The time-vs-error harness still includes this file by `#[path]`
+//! until it depends on the crate; delete this file then.
+pub use irradiance_cache_tracer::*;

@@ -45,6 +45,11 @@ pub const SCENE_NAMES: [&str; 12] = [
     "smooth",
 ];
 
+/// The directory of the scene files shipped with the examples (`examples/scenes/`).
+pub fn scenes_dir() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes"))
+}
+
 /// The scene called `name`, or `None` for an unknown name.
 ///
 /// # Errors
@@ -79,7 +84,7 @@ pub const CORNELL_CAMERA: CameraPose = CameraPose {
 
 /// The measured Cornell box, from the OBJ shipped with the examples.
 pub fn cornell() -> Result<SceneData, String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/cornell-box.obj");
+    let path = scenes_dir().join("cornell-box.obj");
     let (mut data, warnings) = load_obj(&path)?;
     if let Some(w) = warnings.first() {
         return Err(w.clone());
@@ -93,7 +98,7 @@ pub fn cornell() -> Result<SceneData, String> {
 /// `examples/scenes/veach-ajar/scene.xml` with its own camera and 16:9 film. Warnings are
 /// errors: the shipped copy loads cleanly.
 pub fn veach_ajar(conductors: Conductors) -> Result<SceneData, String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/veach-ajar/scene.xml");
+    let path = scenes_dir().join("veach-ajar/scene.xml");
     let (mut data, warnings) = load_mitsuba(&path, conductors)?;
     if let Some(w) = warnings.first() {
         return Err(w.clone());

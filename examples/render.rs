@@ -16,8 +16,6 @@
 //! and, with the cache, `records.png` (records over the image, coloured by R') and
 //! `first-pass.png` (pixels whose query created a record), plus `stats.txt`.
 
-mod tracer;
-
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -36,17 +34,19 @@ use irradiance_cache::persist;
 use irradiance_cache::record::GradientTerms;
 use irradiance_cache::{CacheConfig, CacheStats};
 
-use tracer::camera::{Camera, CameraPose};
-use tracer::image::{Image, pixels_overlay, radius_range, ramp_legend, records_overlay};
-use tracer::light::LightSelection;
-use tracer::mitsuba::{Conductors, load_mitsuba};
-use tracer::obj::{export_obj, load_obj};
-use tracer::procedural::{SCENE_NAMES, procedural_scene};
-use tracer::render::{
+use irradiance_cache_tracer::camera::{Camera, CameraPose};
+use irradiance_cache_tracer::image::{
+    Image, pixels_overlay, radius_range, ramp_legend, records_overlay,
+};
+use irradiance_cache_tracer::light::LightSelection;
+use irradiance_cache_tracer::mitsuba::{Conductors, load_mitsuba};
+use irradiance_cache_tracer::obj::{export_obj, load_obj};
+use irradiance_cache_tracer::procedural::{SCENE_NAMES, procedural_scene};
+use irradiance_cache_tracer::render::{
     IntegratorKind, Progress, RenderOutput, RenderSettings, SecondPass, build_cache,
     cache_fingerprint, render_with_cache,
 };
-use tracer::scene::{Scene, SceneData};
+use irradiance_cache_tracer::scene::{Scene, SceneData};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum IntegratorArg {
@@ -477,7 +477,7 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
         c.record_light_samples = n.max(1);
     }
     if args.secondary.is_some_and(|s| s.on()) || args.secondary_accuracy.is_some() {
-        let mut s = tracer::render::SecondarySettings::default();
+        let mut s = irradiance_cache_tracer::render::SecondarySettings::default();
         if let Some(a) = args.secondary_accuracy {
             s.accuracy = a;
         }
@@ -700,7 +700,7 @@ fn run(args: Args) -> Result<(), String> {
 fn summarize(
     settings: &RenderSettings,
     output: &RenderOutput,
-    scene: &tracer::scene::SceneFeatures,
+    scene: &irradiance_cache_tracer::scene::SceneFeatures,
 ) -> String {
     let mut s = String::new();
     let ic = settings.integrator == IntegratorKind::IrradianceCache;

@@ -2,15 +2,12 @@
 //! emitter, camera inside the room, the door handle's `vn` normals) and the procedural
 //! courtyard (≥ 50k triangles, a `vn` normal at every vertex, interpolated at hits).
 
-#[path = "../examples/render/tracer/mod.rs"]
-mod tracer;
-
 use irradiance_cache::glam::Vec3;
-use tracer::light::LightSelection;
-use tracer::mitsuba::{Conductors, parse_xml};
-use tracer::procedural::{courtyard, veach_ajar};
-use tracer::ray::Ray;
-use tracer::scene::Scene;
+use irradiance_cache_tracer::light::LightSelection;
+use irradiance_cache_tracer::mitsuba::{Conductors, parse_xml};
+use irradiance_cache_tracer::procedural::{courtyard, veach_ajar};
+use irradiance_cache_tracer::ray::Ray;
+use irradiance_cache_tracer::scene::Scene;
 
 #[test]
 fn xml_tokenizer_reads_elements_attributes_and_entities() {

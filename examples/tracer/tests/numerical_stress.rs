@@ -7,31 +7,28 @@
 //! two-pass loop over the tracer's pieces ([`render_ic`]), and analytic ray casters driven
 //! through the library's API.
 
-#[path = "../examples/render/tracer/mod.rs"]
-mod tracer;
-
 use irradiance_cache::config::{ErrorControl, Ward, Weighting};
 use irradiance_cache::glam::{DVec3, Vec2, Vec3};
 use irradiance_cache::passes::{PixelOrder, pixel_order};
 use irradiance_cache::record::Record;
 use irradiance_cache::sampler::hessian::occlusion_derivatives;
-use irradiance_cache::sampler::rng::mix64;
+use irradiance_cache::sampler::mix64;
 use irradiance_cache::sampler::{HemisphereGrid, Pcg32, TangentHessian};
 use irradiance_cache::{
     Aabb, CacheMode, HemisphereEstimate, HemisphereSampler, IrradianceCache, QueryPoint, RayCaster,
     SampleRay, SampleResult, StratifiedParams, StratifiedSampler,
 };
+use irradiance_cache_tracer::camera::{Camera, CameraPose};
+use irradiance_cache_tracer::image::Image;
+use irradiance_cache_tracer::integrator::{Integrator, RecordCaster};
+use irradiance_cache_tracer::light::{LightSelection, Sky};
+use irradiance_cache_tracer::material::Material;
+use irradiance_cache_tracer::procedural::{cornell, corner};
+use irradiance_cache_tracer::ray::{Offset, Ray};
+use irradiance_cache_tracer::render::{IntegratorKind, RenderSettings, build_cache, render};
+use irradiance_cache_tracer::scene::{Scene, SceneData, Triangle};
 use proptest::prelude::*;
 use rayon::prelude::*;
-use tracer::camera::{Camera, CameraPose};
-use tracer::image::Image;
-use tracer::integrator::{Integrator, RecordCaster};
-use tracer::light::{LightSelection, Sky};
-use tracer::material::Material;
-use tracer::procedural::{cornell, corner};
-use tracer::ray::{Offset, Ray};
-use tracer::render::{IntegratorKind, RenderSettings, build_cache, render};
-use tracer::scene::{Scene, SceneData, Triangle};
 
 const CONTROLS: [ErrorControl; 2] = [ErrorControl::SplitSphere, ErrorControl::Hessian];
 
@@ -225,7 +222,7 @@ fn settings(control: ErrorControl) -> RenderSettings {
     s
 }
 
-/// The tracer's `ic` integrator in two passes, as `tracer::render` runs it (best-candidate
+/// The tracer's `ic` integrator in two passes, as `irradiance_cache_tracer::render` runs it (best-candidate
 /// first pass at the pixel centres in waves, lookup-only image pass at a · 1.5), but with
 /// [`PixelSeeded`] records so that a scaled scene gets the same jitter.
 fn render_ic(scene: &Scene, camera: &Camera, settings: &RenderSettings) -> IcRender {

@@ -18,21 +18,18 @@
 //! which estimate the same quantity with independent noise; their sums over all such points
 //! must agree to within a bound derived from the measured noise.
 
-#[path = "../examples/render/tracer/mod.rs"]
-mod tracer;
-
 use std::f32::consts::FRAC_1_PI;
 
 use irradiance_cache::glam::Vec2;
 use irradiance_cache::sampler::Pcg32;
 use irradiance_cache::{HemisphereSampler, QueryPoint, StratifiedParams, StratifiedSampler};
 
-use tracer::camera::Camera;
-use tracer::integrator::{Integrator, RecordCaster};
-use tracer::light::LightSelection;
-use tracer::procedural::smooth;
-use tracer::ray::Ray;
-use tracer::scene::Scene;
+use irradiance_cache_tracer::camera::Camera;
+use irradiance_cache_tracer::integrator::{Integrator, RecordCaster};
+use irradiance_cache_tracer::light::LightSelection;
+use irradiance_cache_tracer::procedural::smooth;
+use irradiance_cache_tracer::ray::Ray;
+use irradiance_cache_tracer::scene::Scene;
 
 const SIZE: u32 = 24;
 const PATHS: u32 = 1024;

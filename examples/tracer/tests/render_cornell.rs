@@ -1,14 +1,13 @@
 //! End-to-end check of the example tracer: on a small Cornell box, the irradiance-cached
 //! render agrees with a brute-force path-traced reference, and no pixel is NaN or infinite.
 
-#[path = "../examples/render/tracer/mod.rs"]
-mod tracer;
-
-use tracer::camera::Camera;
-use tracer::light::LightSelection;
-use tracer::procedural::{CORNELL_CAMERA, cornell};
-use tracer::render::{IntegratorKind, RenderOutput, RenderSettings, SecondarySettings, render};
-use tracer::scene::Scene;
+use irradiance_cache_tracer::camera::Camera;
+use irradiance_cache_tracer::light::LightSelection;
+use irradiance_cache_tracer::procedural::{CORNELL_CAMERA, cornell};
+use irradiance_cache_tracer::render::{
+    IntegratorKind, RenderOutput, RenderSettings, SecondarySettings, render,
+};
+use irradiance_cache_tracer::scene::Scene;
 
 const SIZE: u32 = 32;
 
@@ -214,7 +213,7 @@ fn edge_refinement_lowers_the_error_and_keeps_the_mean() {
 /// nominal budget at the reference spread, at least budget/8 more and at most 4 × budget.
 #[test]
 fn adaptive_light_samples_follow_the_spread() {
-    use tracer::integrator::{ADAPTIVE_SPREAD, adaptive_sample_count};
+    use irradiance_cache_tracer::integrator::{ADAPTIVE_SPREAD, adaptive_sample_count};
     let budget = 256;
     assert_eq!(adaptive_sample_count(budget, ADAPTIVE_SPREAD), budget);
     assert_eq!(
@@ -243,8 +242,8 @@ fn adaptive_light_samples_follow_the_spread() {
 fn adaptive_light_samples_keep_the_mean() {
     use irradiance_cache::glam::Vec2;
     use irradiance_cache::sampler::Pcg32;
-    use tracer::integrator::Integrator;
-    use tracer::ray::Ray;
+    use irradiance_cache_tracer::integrator::Integrator;
+    use irradiance_cache_tracer::ray::Ray;
     let scene = scene();
     let camera = Camera::new(CORNELL_CAMERA, 12, 12);
     let seeds = 6;
@@ -292,9 +291,9 @@ fn adaptive_light_samples_keep_the_mean() {
 #[test]
 fn records_that_carry_the_sky_get_a_smaller_rmin() {
     use irradiance_cache::config::SpacingLimits;
-    use tracer::render::{SKY_MIN_PIXELS, build_cache};
+    use irradiance_cache_tracer::render::{SKY_MIN_PIXELS, build_cache};
     let courtyard = Scene::build(
-        tracer::procedural::procedural_scene("courtyard")
+        irradiance_cache_tracer::procedural::procedural_scene("courtyard")
             .expect("a procedural scene")
             .expect("it builds"),
         LightSelection::Power,

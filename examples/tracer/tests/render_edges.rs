@@ -3,16 +3,13 @@
 //! camera lines up with the walls) give records like their neighbours two pixels away, and
 //! the contact handling is what makes them so.
 
-#[path = "../examples/render/tracer/mod.rs"]
-mod tracer;
-
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::{HemisphereSampler, QueryPoint, StratifiedParams, StratifiedSampler};
 
-use tracer::integrator::{Integrator, RecordCaster};
-use tracer::light::LightSelection;
-use tracer::procedural::corner;
-use tracer::scene::Scene;
+use irradiance_cache_tracer::integrator::{Integrator, RecordCaster};
+use irradiance_cache_tracer::light::LightSelection;
+use irradiance_cache_tracer::procedural::corner;
+use irradiance_cache_tracer::scene::Scene;
 
 /// A pixel's footprint at the room's scale (4 m across 256 pixels, roughly).
 const PIXEL: f32 = 0.015;
@@ -85,7 +82,7 @@ fn records_on_concave_edges_match_their_neighbours() {
 /// used to reject.
 #[test]
 fn the_bvh_finds_near_surfaces_and_axis_aligned_rays() {
-    use tracer::ray::Ray;
+    use irradiance_cache_tracer::ray::Ray;
     let scene = Scene::build(corner(), LightSelection::Power);
     let d = Vec3::new(-0.95, 0.29, 0.1).normalize();
     let near = scene.intersect(&Ray::new(Vec3::new(1e-5, 0.5, 2.0), d, 0.0));
@@ -102,7 +99,7 @@ fn the_bvh_finds_near_surfaces_and_axis_aligned_rays() {
 #[test]
 fn kronecker_steps_are_the_generalised_golden_ratios() {
     use irradiance_cache::sampler::Pcg32;
-    use tracer::sampling::Kronecker;
+    use irradiance_cache_tracer::sampling::Kronecker;
     let step = |p: &[f32], q: &[f32]| f64::from((q[0] - p[0]).rem_euclid(1.0));
     let mut rng = Pcg32::new(3, 1);
     let two = Kronecker::<2>::new(&mut rng);
