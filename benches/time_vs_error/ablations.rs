@@ -8,11 +8,11 @@ use irradiance_cache::config::{DistanceMeasure, ErrorControl, HatProduct, Spacin
 use irradiance_cache::passes::PixelOrder;
 use irradiance_cache::record::GradientTerms;
 
-use crate::metrics::Reference;
 use crate::row::Row;
 use crate::settings::{at_record_count, describe};
 use crate::setup::View;
-use crate::tracer::render::{RenderSettings, render};
+use irradiance_cache_tracer::measure::metrics::Reference;
+use irradiance_cache_tracer::render::{RenderSettings, render};
 
 /// A heuristic switched off or changed from the baseline: its name and the change.
 type Ablation = (&'static str, fn(&mut RenderSettings));

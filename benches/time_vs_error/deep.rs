@@ -12,11 +12,13 @@
 
 use std::fmt::Write as _;
 
-use crate::metrics::{self, DeepReference, Reference, worst_percent_share};
 use crate::options::{DeepOptions, Options};
-use crate::reference::{self, DeepKind};
 use crate::setup::View;
-use crate::tracer::image::Image;
+use irradiance_cache_tracer::image::Image;
+use irradiance_cache_tracer::measure::metrics::{
+    self, DeepReference, Reference, worst_percent_share,
+};
+use irradiance_cache_tracer::measure::reference::{self, DeepKind};
 
 /// The deep check of the cache runs' indirect `renders` (settings, image), as the report's
 /// section on it.

@@ -21,7 +21,7 @@
 //! the full image; for the indirect image also the bias mean(x)/mean(ref) − 1, the share of
 //! the squared error in the worst 1 % of the pixels — and how much of that sits where the
 //! reference, not the render, is the local outlier — and the relative RMSE after a 9 × 9 box
-//! blur of the signed difference, see [`metrics`]), ablations at equal record count, the
+//! blur of the signed difference, see [`irradiance_cache_tracer::measure::metrics`]), ablations at equal record count, the
 //! record counts of the first-pass orders, the Hessian against the split sphere at equal
 //! records, writes the table as CSV and a log-log plot under `target/time_vs_error/`, and
 //! prints `equal-error speedup vs path tracing: <X>x`: the time path tracing needs (from a
@@ -43,7 +43,7 @@
 //! vertical, degrees).
 //!
 //! Errors are relative RMSE (RMSE / mean of the reference) with the reference's own noise
-//! subtracted ([`metrics`]).
+//! subtracted ([`irradiance_cache_tracer::measure::metrics`]).
 //!
 //! More options: `--width W --height H`, `--reference-spp N`, `--runs a:M:N:rls[:a2[:ls[:t]]],…`
 //! (the cache runs: accuracy, hemisphere cells, light samples per record ray, accuracy of a
@@ -68,15 +68,10 @@
 //! `bmin=S` after it: its least scale S; `none`: nothing. `--dump` writes the best run's and
 //! the reference's indirect and full images as raw `f32` next to the CSV.
 
-#[path = "../../examples/render/tracer/mod.rs"]
-mod tracer;
-
 mod ablations;
 mod deep;
-mod metrics;
 mod options;
 mod plot;
-mod reference;
 mod report;
 mod row;
 mod settings;

@@ -5,13 +5,15 @@ use std::path::Path;
 
 use plotters::style::RGBColor;
 
-use crate::metrics::{self, Reference, fit_inverse_sqrt, interpolated_time};
 use crate::options::Options;
 use crate::plot::{self, Series};
 use crate::row::{self, Row, SKY_RUN};
 use crate::setup::View;
 use crate::study::CacheRuns;
-use crate::tracer::image::Image;
+use irradiance_cache_tracer::image::Image;
+use irradiance_cache_tracer::measure::metrics::{
+    self, Reference, fit_inverse_sqrt, interpolated_time,
+};
 
 /// Path tracing's time to reach the error of the most accurate cache run, from a c/√t fit.
 struct EqualError<'r> {

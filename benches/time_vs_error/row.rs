@@ -1,9 +1,9 @@
 //! One measured render ([`Row`]), and the columns that print it as the table and the CSV.
 
-use crate::metrics::{
+use irradiance_cache_tracer::measure::metrics::{
     Reference, bias, blurred_relative_rmse, errors, reference_spike_share, worst_percent_share,
 };
-use crate::tracer::render::RenderOutput;
+use irradiance_cache_tracer::render::RenderOutput;
 
 /// The method name of a cache run whose records carry the sky (scenes with a sky only).
 pub const SKY_RUN: &str = "ic+sky";
@@ -33,7 +33,7 @@ pub struct Row {
 }
 
 impl Row {
-    /// Measures `output` against `reference` (see [`crate::metrics`]).
+    /// Measures `output` against `reference` (see [`irradiance_cache_tracer::measure::metrics`]).
     pub fn measure(
         method: &'static str,
         settings: String,

@@ -1,9 +1,9 @@
 //! The cache runs' settings: one [`CacheRun`] of the study, turned into render settings.
 
-use crate::tracer::camera::Camera;
-use crate::tracer::render::{IntegratorKind, RenderOutput, RenderSettings, render};
-use crate::tracer::scene::Scene;
 use crate::variant::Variant;
+use irradiance_cache_tracer::camera::Camera;
+use irradiance_cache_tracer::render::{IntegratorKind, RenderOutput, RenderSettings, render};
+use irradiance_cache_tracer::scene::Scene;
 
 /// One cache configuration of the study.
 #[derive(Clone, Copy, Debug)]
@@ -105,7 +105,7 @@ impl CacheRun {
             settings.cache.contrast_threshold = Some(self.contrast);
         }
         if self.secondary > 0.0 {
-            settings.cache.secondary = Some(crate::tracer::render::SecondarySettings {
+            settings.cache.secondary = Some(irradiance_cache_tracer::render::SecondarySettings {
                 accuracy: self.secondary,
                 ..Default::default()
             });

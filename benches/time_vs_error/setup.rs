@@ -2,16 +2,16 @@
 
 use std::path::Path;
 
-use crate::metrics::{
+use crate::options::{CameraOverrides, Options};
+use irradiance_cache_tracer::camera::{Camera, CameraPose};
+use irradiance_cache_tracer::light::LightSelection;
+use irradiance_cache_tracer::measure::metrics::{
     Reference, bias_noise, dynamic_range_share, noise_worst_percent_share, power_noise_share,
     reference_noise,
 };
-use crate::options::{CameraOverrides, Options};
-use crate::reference;
-use crate::tracer::camera::{Camera, CameraPose};
-use crate::tracer::light::LightSelection;
-use crate::tracer::mitsuba::{Conductors, load_mitsuba};
-use crate::tracer::scene::Scene;
+use irradiance_cache_tracer::measure::reference;
+use irradiance_cache_tracer::mitsuba::{Conductors, load_mitsuba};
+use irradiance_cache_tracer::scene::Scene;
 
 /// Draws averaged for [`power_noise_share`].
 pub const NOISE_SHARE_DRAWS: u32 = 8;
@@ -58,10 +58,10 @@ impl View {
 }
 
 fn load_scene(name: &str) -> Result<Scene, String> {
-    let data = match crate::tracer::procedural::procedural_scene(name) {
+    let data = match irradiance_cache_tracer::procedural::procedural_scene(name) {
         Some(scene) => scene?,
         None if name.ends_with(".xml") => load_mitsuba(Path::new(name), Conductors::Diffuse)?.0,
-        None => crate::tracer::obj::load_obj(Path::new(name))?.0,
+        None => irradiance_cache_tracer::obj::load_obj(Path::new(name))?.0,
     };
     Ok(Scene::build(data, LightSelection::Power))
 }

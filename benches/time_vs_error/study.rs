@@ -1,13 +1,15 @@
 //! The timed runs: path tracing at each sample count, then each cache run.
 
-use crate::metrics::{Reference, dynamic_range_share, power_noise_share};
 use crate::options::Options;
-use crate::reference;
 use crate::row::{Row, SKY_RUN};
 use crate::settings::{CacheRun, describe};
 use crate::setup::{NOISE_SHARE_DRAWS, View};
-use crate::tracer::image::Image;
-use crate::tracer::render::{RenderOutput, render};
+use irradiance_cache_tracer::image::Image;
+use irradiance_cache_tracer::measure::metrics::{
+    Reference, dynamic_range_share, power_noise_share,
+};
+use irradiance_cache_tracer::measure::reference;
+use irradiance_cache_tracer::render::{RenderOutput, render};
 
 /// Path tracing at each of the options' sample counts.
 pub fn path_runs(options: &Options, view: &View, reference: &Reference) -> Vec<Row> {

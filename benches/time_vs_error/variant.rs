@@ -9,7 +9,7 @@ use irradiance_cache::config::{
 };
 use irradiance_cache::record::GradientTerms;
 
-use crate::tracer::render::RenderSettings;
+use irradiance_cache_tracer::render::RenderSettings;
 
 /// One heuristic switched from the tracer's defaults, named as on the command line.
 #[derive(Clone, Copy, Debug, PartialEq)]

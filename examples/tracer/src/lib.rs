@@ -18,6 +18,7 @@ pub mod image;
 pub mod integrator;
 pub mod light;
 pub mod material;
+pub mod measure;
 pub mod mitsuba;
 pub mod obj;
 pub mod procedural;

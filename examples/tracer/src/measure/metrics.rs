@@ -7,7 +7,7 @@
 //! unbiased MSE(x). Averaged over all pixels, the estimate's own uncertainty is about
 //! √(2/P) · Var(ref) for P pixel channels, far below the errors measured here.
 
-use super::tracer::image::Image;
+use crate::image::Image;
 
 /// A reference image with the per-channel variance of its mean.
 pub struct Reference {
@@ -64,10 +64,26 @@ fn noise_subtracted_mse(image: &Image, reference: &Image, variance: &[f64]) -> f
 }
 
 /// Relative RMSE with the reference's noise removed:
-/// √max(0, mean (x − ref)² − mean Var(ref)) / mean(ref).
+/// √max(0, mean (x − ref)² − mean Var(ref)) / mean(ref), `variance` per pixel and channel
+/// (RGB interleaved).
 pub fn relative_rmse(image: &Image, reference: &Image, variance: &[f64]) -> f64 {
     let mse = noise_subtracted_mse(image, reference, variance);
     mse.max(0.0).sqrt() / reference.mean().max(1e-30)
+}
+
+/// Relative RMSE with a reference noise known as one number:
+/// √max(0, mean (x − ref)² − `noise_variance`) / mean(ref), `noise_variance` the reference's
+/// mean variance per pixel channel (for a reference averaged from two renders, see
+/// [`noise_of_average`]).
+pub fn relative_rmse_with_noise(image: &Image, reference: &Image, noise_variance: f64) -> f64 {
+    let mse = mean_squared_difference(image, reference) - noise_variance;
+    mse.max(0.0).sqrt() / reference.mean().max(1e-30)
+}
+
+/// The mean variance per pixel channel of the average (A + B)/2 of two independent renders
+/// of the same expectation: mean (A − B)² / 4 (E[(A − B)²] = Var A + Var B).
+pub fn noise_of_average(a: &Image, b: &Image) -> f64 {
+    mean_squared_difference(a, b) / 4.0
 }
 
 /// The unbiased variance of the mean x̄ of `k` estimates from their sum of squares,

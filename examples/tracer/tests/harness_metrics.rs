@@ -1,20 +1,13 @@
-//! The time-vs-error harness's worst-1 % share measures of an image's dynamic range
-//! (`benches/time_vs_error/metrics.rs`), against values known in closed form.
-
-#[path = "../examples/render/tracer/mod.rs"]
-mod tracer;
-
-#[allow(dead_code)]
-#[path = "../benches/time_vs_error/metrics.rs"]
-mod metrics;
-
-#[allow(dead_code)]
-#[path = "../benches/time_vs_error/reference.rs"]
-mod reference;
+//! The time-vs-error harness's measures (`irradiance_cache_tracer::measure`): the worst-1 %
+//! share measures of an image's dynamic range and the noise-subtracted relative RMSE,
+//! against values known in closed form.
 
 use irradiance_cache::glam::Vec3;
-use metrics::{dynamic_range_share, power_noise_share};
-use tracer::image::Image;
+use irradiance_cache_tracer::image::Image;
+use irradiance_cache_tracer::measure::metrics::{
+    BatchStatistics, dynamic_range_share, noise_of_average, power_noise_share, relative_rmse,
+    relative_rmse_with_noise,
+};
 
 /// A `width` × `height` image of one grey value, with `bright` pixels of `bright_value`.
 fn image(width: u32, height: u32, bright: usize, bright_value: f32) -> Image {
@@ -85,4 +78,54 @@ fn a_black_image_has_no_share_and_no_nan() {
     }
     assert_eq!(dynamic_range_share(&black), 0.0);
     assert_eq!(power_noise_share(&black, 1.0, 2), 0.0);
+}
+
+/// A `width` × `height` image of one grey value.
+fn flat(width: u32, height: u32, value: f32) -> Image {
+    image(width, height, (width * height) as usize, value)
+}
+
+#[test]
+fn the_relative_rmse_subtracts_the_reference_noise() {
+    // Every channel 0.1 above a reference of 1: mean squared difference 0.01.
+    let reference = flat(20, 10, 1.0);
+    let render = flat(20, 10, 1.1);
+    let channels = 3 * 20 * 10;
+    let exact = relative_rmse(&render, &reference, &vec![0.0; channels]);
+    assert!((exact - 0.1).abs() < 1e-6, "{exact}");
+    // A reference noise of variance 0.0036 per channel leaves √(0.01 − 0.0036) = 0.08.
+    let corrected = relative_rmse(&render, &reference, &vec![0.0036; channels]);
+    assert!((corrected - 0.08).abs() < 1e-6, "{corrected}");
+    let known = relative_rmse_with_noise(&render, &reference, 0.0036);
+    assert!(
+        (known - corrected).abs() < 1e-12,
+        "{known} against {corrected}"
+    );
+    // More noise than difference: zero, not NaN.
+    assert_eq!(
+        relative_rmse(&render, &reference, &vec![0.02; channels]),
+        0.0
+    );
+}
+
+#[test]
+fn two_renders_give_the_noise_of_their_average() {
+    // A − B = 0.4 everywhere: E[(A − B)²] = Var A + Var B, so Var((A + B)/2) = 0.16 / 4.
+    let (a, b) = (flat(8, 8, 1.2), flat(8, 8, 0.8));
+    assert!((noise_of_average(&a, &b) - 0.04).abs() < 1e-6);
+}
+
+#[test]
+fn batches_give_their_mean_and_the_variance_of_that_mean() {
+    // Batches 1 and 3: mean 2, sample variance 2, variance of the mean 2 / 2 = 1.
+    let mut statistics = BatchStatistics::new(4);
+    statistics.add(&flat(2, 2, 1.0));
+    statistics.add(&flat(2, 2, 3.0));
+    let (mean, variance) = statistics.finish(2, 2);
+    assert!(mean.pixels.iter().all(|&p| p == Vec3::splat(2.0)));
+    assert_eq!(variance.len(), 12);
+    assert!(
+        variance.iter().all(|&v| (v - 1.0).abs() < 1e-12),
+        "{variance:?}"
+    );
 }

@@ -12,12 +12,12 @@ use rayon::prelude::*;
 use std::f32::consts::FRAC_1_PI;
 
 use super::metrics::{BatchStatistics, DeepReference, Reference, variance_of_mean};
-use super::tracer::camera::Camera;
-use super::tracer::image::Image;
-use super::tracer::integrator::{Integrator, RecordCaster};
-use super::tracer::ray::Ray;
-use super::tracer::render::{IntegratorKind, RenderSettings, render};
-use super::tracer::scene::Scene;
+use crate::camera::Camera;
+use crate::image::Image;
+use crate::integrator::{Integrator, RecordCaster};
+use crate::ray::Ray;
+use crate::render::{IntegratorKind, RenderSettings, render};
+use crate::scene::Scene;
 
 /// Bump whenever the tracer's output changes, so stale references are not reused.
 pub const TRACER_VERSION: u32 = 1;

@@ -1,0 +1,13 @@
+//! Measuring a render against a converged reference: the time-vs-error harness's error
+//! measures ([`metrics`]) and its references, rendered once and cached ([`reference`]).
+//!
+//! The reference is itself a Monte Carlo estimate; every error here has the reference's own
+//! noise subtracted (relative RMSE, its blurred form, the worst-1 % share against deep
+//! references), so a render more accurate than the reference is not credited with the
+//! reference's noise.
+
+pub mod metrics;
+pub mod reference;
+
+pub use metrics::{DeepReference, Reference, relative_rmse, relative_rmse_with_noise};
+pub use reference::DeepKind;
