@@ -237,9 +237,9 @@ fn sunlit_corner() -> SceneData {
 fn ic_settings(config: &Config) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
     s.light_samples = 1;
-    s.cache.gradients = config.gradients;
-    s.cache.spacing.gradient_limit = config.clamp;
-    s.cache.spacing.gradient_scaling = config.clamp;
+    s.cache.config.gradients = config.gradients;
+    s.cache.config.spacing.gradient_limit = config.clamp;
+    s.cache.config.spacing.gradient_scaling = config.clamp;
     s
 }
 

@@ -8,7 +8,7 @@ use std::path::Path;
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::record::Record;
 
-use super::camera::Camera;
+use crate::camera::Camera;
 
 /// A linear RGB float image, row-major from the top-left corner.
 #[derive(Clone, Debug, PartialEq)]

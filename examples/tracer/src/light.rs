@@ -15,13 +15,13 @@
 use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
 
-use super::sampling::{
+use crate::sampling::{
     Frame, cosine_hemisphere, cosine_hemisphere_pdf, luminance, uniform_cone, uniform_cone_pdf,
     uniform_triangle,
 };
 
 /// How the NEE picks an emissive triangle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum LightSelection {
     /// In proportion to area.
     Area,
@@ -207,7 +207,7 @@ impl Lights {
     }
 
     /// The same lights without the sky's dome (its constant radiance); a sun stays. The
-    /// direct light of a receiver whose records carry the dome ([`super::render::RenderSettings::sky_in_cache`]).
+    /// direct light of a receiver whose records carry the dome ([`crate::render::RenderSettings::sky_in_cache`]).
     pub fn without_sky_dome(&self) -> Lights {
         let sky = self.sky.and_then(|s| {
             s.sun.map(|sun| Sky {

@@ -12,7 +12,7 @@
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::sampler::Pcg32;
 
-use super::sampling::{
+use crate::sampling::{
     Frame, cosine_hemisphere, cosine_hemisphere_pdf, luminance, next_2d, phong_lobe,
     phong_lobe_pdf, reflect,
 };

@@ -40,7 +40,7 @@ pub struct Hit {
     pub shading_normal: Vec3,
     /// Whether the ray hit the side the triangle's winding normal points to.
     pub front_face: bool,
-    /// Index of the triangle in [`super::scene::Scene::triangles`].
+    /// Index of the triangle in [`crate::scene::Scene::triangles`].
     pub triangle: u32,
     /// Index of the material.
     pub material: u32,

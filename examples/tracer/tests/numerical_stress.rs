@@ -217,7 +217,7 @@ fn settings(control: ErrorControl) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
     s.cache.polar_cells = 8;
     s.cache.azimuthal_cells = 25;
-    s.cache.spacing.error_control = control;
+    s.cache.config.spacing.error_control = control;
     s.light_samples = 16;
     s
 }
@@ -238,7 +238,7 @@ fn render_ic(scene: &Scene, camera: &Camera, settings: &RenderSettings) -> IcRen
         PixelSeeded::new(
             caster,
             (c.polar_cells, c.azimuthal_cells),
-            c.spacing.error_control,
+            c.config.spacing.error_control,
         )
     };
     let primary = |[x, y]: [u32; 2]| {

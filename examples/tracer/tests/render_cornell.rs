@@ -307,7 +307,7 @@ fn records_that_carry_the_sky_get_a_smaller_rmin() {
         SpacingLimits::World { .. } => panic!("pixel limits expected"),
     };
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
-    let default_min = match s.cache.spacing.limits {
+    let default_min = match s.cache.config.spacing.limits {
         SpacingLimits::Pixels { min, .. } => min,
         SpacingLimits::World { .. } => panic!("pixel limits by default"),
     };

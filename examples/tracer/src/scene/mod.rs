@@ -10,16 +10,26 @@
 //! built at t = 0; a ray at time t is intersected with it by moving the ray by the opposite
 //! displacement. [`Motion`] also implements the cache's [`Reprojection`] hook: a hit on the
 //! moving object at time t maps back to where that surface point is at t = 0.
+//!
+//! # Loading
+//! Files are read by a [`SceneFormat`] ([`obj::Obj`], [`mitsuba::Mitsuba`]);
+//! [`procedural`] makes the named test scenes.
+
+pub mod mitsuba;
+pub mod obj;
+pub mod procedural;
+
+use std::path::Path;
 
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::{Aabb, QueryPoint, Reprojection};
 
-use super::bvh::Bvh;
-use super::camera::CameraPose;
-use super::light::{EmissiveTriangle, LightSelection, Lights, Sky};
-use super::material::Material;
-use super::ray::{Hit, Offset, Ray};
-use super::sampling::triangle_area;
+use crate::bvh::Bvh;
+use crate::camera::CameraPose;
+use crate::light::{EmissiveTriangle, LightSelection, Lights, Sky};
+use crate::material::Material;
+use crate::ray::{Hit, Offset, Ray};
+use crate::sampling::triangle_area;
 
 /// One triangle of a scene description.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,6 +66,25 @@ impl Reprojection for Motion {
             time: Some(0.0),
             ..*point
         }
+    }
+}
+
+/// A scene file format: reads a file into [`SceneData`].
+pub trait SceneFormat {
+    /// The scene in the file at `path`, and the warnings of what it could not represent.
+    ///
+    /// # Errors
+    /// A message if the file cannot be read or parsed.
+    fn load(&self, path: &Path) -> Result<(SceneData, Vec<String>), String>;
+}
+
+/// The format of a scene file by its extension: Mitsuba 0.5 XML (`.xml`, conductors as
+/// diffuse surfaces), else OBJ.
+pub fn format_for(path: &Path) -> &'static dyn SceneFormat {
+    if path.extension().is_some_and(|e| e == "xml") {
+        &mitsuba::Mitsuba(mitsuba::Conductors::Diffuse)
+    } else {
+        &obj::Obj
     }
 }
 

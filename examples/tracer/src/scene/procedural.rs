@@ -22,12 +22,12 @@ use std::path::Path;
 
 use irradiance_cache::glam::{Quat, Vec3};
 
-use super::camera::CameraPose;
-use super::light::{Sky, Sun};
-use super::material::Material;
-use super::mitsuba::{Conductors, load_mitsuba};
-use super::obj::load_obj;
-use super::scene::{Motion, SceneData, Triangle};
+use crate::camera::CameraPose;
+use crate::light::{Sky, Sun};
+use crate::material::Material;
+use crate::scene::mitsuba::{Conductors, load_mitsuba};
+use crate::scene::obj::load_obj;
+use crate::scene::{Motion, SceneData, Triangle};
 
 /// The names accepted by [`procedural_scene`].
 pub const SCENE_NAMES: [&str; 12] = [

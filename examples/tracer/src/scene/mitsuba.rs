@@ -31,10 +31,20 @@ use std::path::Path;
 
 use irradiance_cache::glam::{Mat3, Mat4, Vec3};
 
-use super::camera::CameraPose;
-use super::material::Material;
-use super::obj::load_obj;
-use super::scene::{SceneData, Triangle};
+use crate::camera::CameraPose;
+use crate::material::Material;
+use crate::scene::obj::load_obj;
+use crate::scene::{SceneData, SceneFormat, Triangle};
+
+/// Mitsuba 0.5 XML ([`load_mitsuba`]) with its conductors loaded as the field says.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Mitsuba(pub Conductors);
+
+impl SceneFormat for Mitsuba {
+    fn load(&self, path: &Path) -> Result<(SceneData, Vec<String>), String> {
+        load_mitsuba(path, self.0)
+    }
+}
 
 /// How rough conductors (metals) are loaded.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

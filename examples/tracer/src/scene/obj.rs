@@ -10,8 +10,18 @@ use std::path::Path;
 
 use irradiance_cache::glam::Vec3;
 
-use super::material::Material;
-use super::scene::{SceneData, Triangle};
+use crate::material::Material;
+use crate::scene::{SceneData, SceneFormat, Triangle};
+
+/// Wavefront OBJ/MTL ([`load_obj`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Obj;
+
+impl SceneFormat for Obj {
+    fn load(&self, path: &Path) -> Result<(SceneData, Vec<String>), String> {
+        load_obj(path)
+    }
+}
 
 /// Loads an OBJ file (and its MTL, if any) as a static scene without a sky or camera.
 ///

@@ -1,0 +1,83 @@
+//! `ic` at a primary hit: everything but the indirect diffuse term as a path tracer does
+//! it, and that term from the cache.
+
+use std::f32::consts::FRAC_1_PI;
+
+use irradiance_cache::glam::Vec3;
+use irradiance_cache::sampler::Pcg32;
+
+use super::direct::{BsdfStrategy, Nee};
+use super::{Integrator, PathStart, Radiance};
+use crate::material::{Bsdf, Lobes};
+use crate::ray::{Hit, Ray};
+
+impl Integrator<'_> {
+    /// `ic` at a primary hit: emission, direct light (`light_samples` NEE samples), the
+    /// glossy lobe by path tracing (`glossy_samples` paths), and the indirect diffuse term
+    /// Kd/π · E from the cached `irradiance` (`None`: the point has no diffuse lobe).
+    pub fn irradiance_cached(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        irradiance: Option<Vec3>,
+        light_samples: u32,
+        glossy_samples: u32,
+        rng: &mut Pcg32,
+    ) -> Radiance {
+        let lights = &self.scene.lights;
+        let mut out = Radiance {
+            direct: self.emitted(lights, hit, None),
+            indirect: Vec3::ZERO,
+        };
+        if self.max_depth == 0 {
+            return out;
+        }
+        let material = self.scene.material(hit);
+        let (normal, wo) = (hit.shading_normal, -ray.direction);
+        let bsdf = Bsdf::new(material, normal, wo, Lobes::ALL);
+        let glossy = bsdf.lobes().glossy && glossy_samples > 0;
+        let (time, n) = (ray.time, light_samples);
+        // Both lobes also reach the lights by BSDF sampling below: the glossy lobe by paths,
+        // the diffuse lobe by emission samples (light sampling alone has unbounded variance
+        // on surfaces beside large emitters, such as the atrium's skylight well).
+        if self.sky_in_cache {
+            // The diffuse lobe without the dome (the records carry it), the glossy lobe with.
+            let diffuse = Bsdf::new(material, normal, wo, Lobes::DIFFUSE);
+            let direct_lights = &self.scene.lights_without_sky_dome;
+            let mis = BsdfStrategy::PerLobe(Lobes::DIFFUSE);
+            let nee = Nee::new(direct_lights, hit, &diffuse, mis, time);
+            out.direct += self.primary_direct(nee, n, rng);
+            out.direct += self.diffuse_emission(direct_lights, hit, &diffuse, time, n, rng);
+            if bsdf.lobes().glossy {
+                let specular = Bsdf::new(material, normal, wo, Lobes::GLOSSY);
+                let mis = BsdfStrategy::PerLobe(if glossy { Lobes::GLOSSY } else { Lobes::NONE });
+                out.direct += self.direct(Nee::new(lights, hit, &specular, mis, time), n, rng);
+            }
+        } else {
+            let mis = BsdfStrategy::PerLobe(Lobes {
+                diffuse: true,
+                glossy,
+            });
+            out.direct += self.primary_direct(Nee::new(lights, hit, &bsdf, mis, time), n, rng);
+            out.direct += self.diffuse_emission(lights, hit, &bsdf, time, n, rng);
+        }
+        if glossy {
+            let mut sum = Radiance::default();
+            for _ in 0..glossy_samples {
+                let Some(s) = bsdf.sample(Lobes::GLOSSY, rng) else {
+                    continue;
+                };
+                if s.direction.dot(hit.geometric_normal) <= 0.0 {
+                    continue;
+                }
+                let start = PathStart::continuation(self.scene, hit, &s, ray.time, 1);
+                sum += self.trace(start, rng).0;
+            }
+            out += sum.scaled(1.0 / glossy_samples as f32);
+        }
+        if let Some(e) = irradiance {
+            out.indirect += bsdf.diffuse_albedo() * FRAC_1_PI * e;
+        }
+        out
+    }
+}

@@ -1,0 +1,179 @@
+//! The passes that fill the cache: the overture (the secondary cache), the first pass, and
+//! one-pass rendering.
+
+use std::time::Instant;
+
+use irradiance_cache::glam::{Vec2, Vec3};
+use irradiance_cache::passes::{PixelOrder, pixel_order};
+use irradiance_cache::sampler::Pcg32;
+use irradiance_cache::{CacheMode, Outcome, QueryPoint};
+use rayon::prelude::*;
+
+use super::renderer::{Primary, Renderer};
+use super::{Progress, RenderOutput};
+use crate::integrator::Radiance;
+use crate::ray::Ray;
+
+impl Renderer<'_> {
+    /// Fills the secondary cache where record rays will hit (see [`SecondarySettings`]) and
+    /// makes it read-only.
+    pub(super) fn overture(&self, output: &mut RenderOutput) {
+        let (Some(secondary), Some(s)) = (&self.secondary, self.settings.cache.secondary) else {
+            return;
+        };
+        let start = Instant::now();
+        let (w, h) = (self.camera.width, self.camera.height);
+        let order = pixel_order(PixelOrder::BestCandidate, w, h, self.settings.seed);
+        let stride = s.overture_stride.max(1) as usize;
+        let pixels: Vec<[u32; 2]> = order.iter().copied().step_by(stride).collect();
+        let rays = s.overture_rays.max(1);
+        let points: Vec<QueryPoint> = pixels
+            .par_iter()
+            .flat_map_iter(|&pixel| {
+                let mut rng = self.pixel_rng(pixel, 7);
+                let [x, y] = pixel;
+                let center = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                let ray = Ray::new(self.camera.pose.eye, self.camera.direction(center), 0.0);
+                let hit = self
+                    .primary(ray, pixel)
+                    .query
+                    .and(self.scene.intersect(&ray));
+                let mut out = Vec::new();
+                if let Some(hit) = hit {
+                    for _ in 0..rays {
+                        let (u, v) = (rng.next_f32(), rng.next_f32());
+                        let local = crate::sampling::cosine_hemisphere(Vec2::new(u, v));
+                        let frame = crate::sampling::Frame::new(hit.shading_normal);
+                        let d = frame.to_world(local);
+                        if d.dot(hit.geometric_normal) <= 0.0 {
+                            continue;
+                        }
+                        let r = self.scene.offset.spawn(&hit, d, 0.0);
+                        if let Some(h2) = self.scene.intersect(&r) {
+                            out.push(
+                                QueryPoint::new(h2.position, h2.shading_normal)
+                                    .with_geometric_normal(h2.geometric_normal),
+                            );
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        let cache = self.secondary_cache().expect("secondary cache present");
+        secondary.set_mode(CacheMode::Fill);
+        for wave in points.chunks(256) {
+            let outcomes = secondary.fill_wave(wave, || cache.sampler(self.integrator));
+            output.cache_errors += outcomes.iter().filter(|o| o.is_err()).count() as u64;
+        }
+        secondary.set_mode(CacheMode::ReadOnly);
+        secondary.reset_stats();
+        output.timings.overture = start.elapsed();
+    }
+
+    /// The first pass: records at the pixel centres, in waves, no image.
+    pub(super) fn first_pass(&self, output: &mut RenderOutput, progress: &dyn Progress) {
+        let (w, h) = (self.camera.width, self.camera.height);
+        let order = pixel_order(
+            self.settings.cache.first_pass_order,
+            w,
+            h,
+            self.settings.seed,
+        );
+        progress.begin("first pass", order.len() as u64);
+        let cache = self.cache();
+        for wave in order.chunks(self.settings.cache.effective_wave_size()) {
+            let queries: Vec<([u32; 2], QueryPoint)> = wave
+                .par_iter()
+                .filter_map(|&pixel| {
+                    let mut rng = self.pixel_rng(pixel, 1);
+                    let time = if self.scene.moving.is_some() {
+                        rng.next_f32()
+                    } else {
+                        0.0
+                    };
+                    let [x, y] = pixel;
+                    let center = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                    let ray = Ray::new(self.camera.pose.eye, self.camera.direction(center), time);
+                    self.primary(ray, pixel).query.map(|q| (pixel, q))
+                })
+                .collect();
+            let points: Vec<QueryPoint> = queries.iter().map(|(_, q)| *q).collect();
+            let outcomes = cache.fill_wave(&points, || self.sampler());
+            for ((pixel, _), outcome) in queries.iter().zip(outcomes) {
+                match outcome {
+                    Ok(Outcome::Inserted { .. }) => output.record_pixels.push(*pixel),
+                    Ok(_) => {}
+                    Err(_) => output.cache_errors += 1,
+                }
+            }
+            progress.advance(wave.len() as u64);
+        }
+        progress.end();
+    }
+
+    /// One-pass rendering: shade while the cache fills, scanline waves.
+    pub(super) fn one_pass(&self, output: &mut RenderOutput, progress: &dyn Progress) {
+        let (w, h) = (self.camera.width, self.camera.height);
+        let order = pixel_order(PixelOrder::Scanline, w, h, 0);
+        let spp = self.settings.spp.max(1);
+        progress.begin("one pass", order.len() as u64);
+        let cache = self.cache();
+        for wave in order.chunks(self.settings.cache.effective_wave_size()) {
+            let samples: Vec<([u32; 2], Primary, Pcg32)> = wave
+                .par_iter()
+                .flat_map_iter(|&pixel| {
+                    let mut rng = self.pixel_rng(pixel, 2);
+                    (0..spp)
+                        .map(|i| {
+                            let ray = self.camera_ray(pixel, i, &mut rng);
+                            let primary = self.primary(ray, pixel);
+                            // An independent stream for the shading of this sample.
+                            (pixel, primary, Pcg32::new(rng.next_u64(), 4))
+                        })
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            let (slots, points): (Vec<usize>, Vec<QueryPoint>) = samples
+                .iter()
+                .enumerate()
+                .filter_map(|(i, (_, p, _))| p.query.map(|q| (i, q)))
+                .unzip();
+            let mut answers: Vec<Option<Vec3>> = vec![None; samples.len()];
+            for (slot, outcome) in slots
+                .iter()
+                .zip(cache.fill_wave(&points, || self.sampler()))
+            {
+                match outcome {
+                    Ok(o) => {
+                        if matches!(o, Outcome::Inserted { .. }) {
+                            output.record_pixels.push(samples[*slot].0);
+                        }
+                        answers[*slot] = Some(o.irradiance());
+                    }
+                    Err(_) => output.cache_errors += 1,
+                }
+            }
+            let shaded: Vec<Radiance> = samples
+                .into_par_iter()
+                .zip(answers)
+                .map(|((_, primary, mut rng), e)| {
+                    // A query whose answer failed is shaded without indirect diffuse.
+                    let e = primary.query.map(|_| e.unwrap_or(Vec3::ZERO));
+                    self.shade(&primary, e, &mut rng)
+                })
+                .collect();
+            for (pixel_samples, &[x, y]) in shaded.chunks(spp as usize).zip(wave) {
+                let mut sum = Radiance::default();
+                for s in pixel_samples {
+                    sum += *s;
+                }
+                let mean = sum.scaled(1.0 / spp as f32);
+                output.image.set(x, y, mean.total());
+                output.indirect.set(x, y, mean.indirect);
+            }
+            progress.advance(wave.len() as u64);
+        }
+        progress.end();
+    }
+}

@@ -1,0 +1,171 @@
+//! The image pass: the tile loop, each pixel's camera samples, and their radiance (pbrt-v4's
+//! layers: tiles → pixel sample → Li).
+
+use irradiance_cache::glam::{Vec2, Vec3};
+use irradiance_cache::{HemisphereSampler, QueryPoint, QueryReuse, StratifiedSampler};
+use rayon::prelude::*;
+
+use super::renderer::Renderer;
+use super::{IntegratorKind, Progress, RenderOutput};
+use crate::integrator::Radiance;
+use crate::ray::Ray;
+
+/// Per-worker state of the image pass (the hemisphere samplers are shared: a
+/// [`irradiance_cache::sampler::SamplerPool`]).
+pub(super) struct Worker {
+    pub(super) reuse: QueryReuse,
+    pub(super) errors: u64,
+}
+
+impl Renderer<'_> {
+    /// The image pass in parallel tiles (`path`, or the second pass of `ic`).
+    pub(super) fn tiles(&self, output: &mut RenderOutput, progress: &dyn Progress) {
+        let (w, h) = (self.camera.width, self.camera.height);
+        let t = self.settings.tile_size.max(1);
+        let tiles: Vec<[u32; 4]> = (0..h.div_ceil(t))
+            .flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| [tx * t, ty * t]))
+            .map(|[x0, y0]| [x0, y0, (x0 + t).min(w), (y0 + t).min(h)])
+            .collect();
+        progress.begin("render", u64::from(w) * u64::from(h));
+        // One sampler per thread, built on its first miss (docs/integration.md).
+        let samplers = StratifiedSampler::per_thread(self.caster(), self.params)
+            .expect("invalid sampler parameters");
+        let results: Vec<_> = tiles
+            .par_iter()
+            .map_init(
+                || Worker {
+                    reuse: QueryReuse::new(),
+                    errors: 0,
+                },
+                |worker, &tile| {
+                    let before = (
+                        worker.reuse.reused(),
+                        worker.reuse.computed(),
+                        worker.errors,
+                    );
+                    let pixels = self.render_tile(worker, &samplers, tile);
+                    progress.advance(u64::from((tile[2] - tile[0]) * (tile[3] - tile[1])));
+                    let after = (
+                        worker.reuse.reused(),
+                        worker.reuse.computed(),
+                        worker.errors,
+                    );
+                    (
+                        tile,
+                        pixels,
+                        [after.0 - before.0, after.1 - before.1, after.2 - before.2],
+                    )
+                },
+            )
+            .collect();
+        progress.end();
+        for ([x0, y0, x1, _], pixels, counts) in results {
+            let width = (x1 - x0) as usize;
+            for (i, r) in pixels.iter().enumerate() {
+                let (x, y) = (x0 + (i % width) as u32, y0 + (i / width) as u32);
+                output.image.set(x, y, r.total());
+                output.indirect.set(x, y, r.indirect);
+            }
+            output.reuse.0 += counts[0];
+            output.reuse.1 += counts[1];
+            output.cache_errors += counts[2];
+        }
+    }
+
+    /// Whether rays through the corners of `pixel` see different things
+    /// ([`RenderSettings::edge_spp_factor`]).
+    pub(super) fn is_edge(&self, [x, y]: [u32; 2]) -> bool {
+        let seen = |dx: u32, dy: u32| {
+            let p = Vec2::new((x + dx) as f32, (y + dy) as f32);
+            let ray = Ray::new(self.camera.pose.eye, self.camera.direction(p), 0.0);
+            self.scene.intersect(&ray).map(|hit| {
+                let emits = hit.front_face && self.scene.material(&hit).is_emissive();
+                (hit.material, emits, hit.t)
+            })
+        };
+        let first = seen(0, 0);
+        [(1, 0), (0, 1), (1, 1)]
+            .iter()
+            .any(|&(dx, dy)| match (first, seen(dx, dy)) {
+                (None, None) => false,
+                (Some((m0, e0, t0)), Some((m, e, t))) => {
+                    m != m0 || e != e0 || (t - t0).abs() > 0.1 * t.min(t0)
+                }
+                _ => true,
+            })
+    }
+
+    /// The mean radiance of every pixel of a tile, row-major.
+    pub(super) fn render_tile<P>(
+        &self,
+        worker: &mut Worker,
+        samplers: &P,
+        [x0, y0, x1, y1]: [u32; 4],
+    ) -> Vec<Radiance>
+    where
+        for<'p> &'p P: HemisphereSampler,
+    {
+        let base_spp = self.settings.spp.max(1);
+        let jittered = self.settings.jitter.unwrap_or(base_spp > 1);
+        let refine = jittered && self.settings.edge_spp_factor > 1;
+        let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let pixel = [x, y];
+                let spp = if refine && self.is_edge(pixel) {
+                    base_spp * self.settings.edge_spp_factor
+                } else {
+                    base_spp
+                };
+                let mut rng = self.pixel_rng(pixel, 3);
+                let mut sum = Radiance::default();
+                for i in 0..spp {
+                    let ray = self.camera_ray(pixel, i, &mut rng);
+                    sum += match self.settings.integrator {
+                        IntegratorKind::Path => self.integrator.path(
+                            ray,
+                            self.settings.per_sample(self.settings.light_samples),
+                            &mut rng,
+                        ),
+                        IntegratorKind::IrradianceCache => {
+                            let primary = self.primary(ray, pixel);
+                            let e = primary.query.map(|q| self.irradiance(worker, samplers, &q));
+                            self.shade(&primary, e, &mut rng)
+                        }
+                    };
+                }
+                worker.reuse.clear();
+                out.push(sum.scaled(1.0 / spp as f32));
+            }
+        }
+        out
+    }
+
+    /// The cached irradiance at a query (through last-query reuse when enabled).
+    pub(super) fn irradiance<P>(
+        &self,
+        worker: &mut Worker,
+        samplers: &P,
+        query: &QueryPoint,
+    ) -> Vec3
+    where
+        for<'p> &'p P: HemisphereSampler,
+    {
+        let cache = self.cache();
+        let Worker { reuse, errors } = worker;
+        let compute = || {
+            cache
+                .get_or_insert_with(query, &mut &*samplers)
+                .map(|o| o.irradiance())
+        };
+        let result = if self.features.query_reuse {
+            reuse.get_or_compute(query, compute)
+        } else {
+            compute()
+        };
+        result.unwrap_or_else(|_| {
+            *errors += 1;
+            Vec3::ZERO
+        })
+    }
+}
