@@ -20,29 +20,31 @@ type Ablation = (&'static str, fn(&mut RenderSettings));
 /// The ablations, in the order of the table.
 const ABLATIONS: [Ablation; 10] = [
     ("neighbor clamping off", |s| {
-        s.cache.spacing.neighbor_clamping = false
+        s.cache.config.spacing.neighbor_clamping = false
     }),
-    ("gradients off", |s| s.cache.gradients = GradientTerms::NONE),
+    ("gradients off", |s| {
+        s.cache.config.gradients = GradientTerms::NONE
+    }),
     ("gradient limit off", |s| {
-        s.cache.spacing.gradient_limit = false
+        s.cache.config.spacing.gradient_limit = false
     }),
     ("weight: Ward", |s| {
-        s.cache.weighting = Weighting::Ward(Ward)
+        s.cache.config.weighting = Weighting::Ward(Ward)
     }),
     ("weight: hat product", |s| {
-        s.cache.weighting = Weighting::HatProduct(HatProduct::default())
+        s.cache.config.weighting = Weighting::HatProduct(HatProduct::default())
     }),
     ("world-space spacing", |s| {
-        s.cache.spacing.limits = SpacingLimits::WORLD_DEFAULT
+        s.cache.config.spacing.limits = SpacingLimits::WORLD_DEFAULT
     }),
     ("minimum distance", |s| {
-        s.cache.spacing.distance = DistanceMeasure::Minimum
+        s.cache.config.spacing.distance = DistanceMeasure::Minimum
     }),
     ("second pass × 1.0", |s| {
-        s.cache.second_pass_multiplier = 1.0
+        s.cache.config.second_pass_multiplier = 1.0
     }),
     ("second pass × 1.8", |s| {
-        s.cache.second_pass_multiplier = 1.8
+        s.cache.config.second_pass_multiplier = 1.8
     }),
     ("one pass (scanline)", |s| s.cache.passes = 1),
 ];
@@ -102,7 +104,7 @@ pub fn first_pass_orders(view: &View, reference: &Reference, base: RenderSetting
         "\nFirst-pass orders at equal a = {} (waves of 256):\n\n\
          | order | records | samples taken | wall s | rel. RMSE indirect |\n\
          |---|---:|---:|---:|---:|\n",
-        base.cache.accuracy
+        base.cache.config.accuracy
     );
     for (name, order) in [
         ("scanline", PixelOrder::Scanline),
@@ -137,7 +139,7 @@ pub fn hessian_against_split_sphere(
     let split_out = render(scene, camera, &split);
     let split_row = Row::measure("split-sphere", describe(&split), &split_out, reference);
     let mut hessian = split;
-    hessian.cache.spacing.error_control = ErrorControl::Hessian;
+    hessian.cache.config.spacing.error_control = ErrorControl::Hessian;
     let (hessian, hessian_out) = at_record_count(scene, camera, hessian, split_out.records.len());
     let hessian_row = Row::measure("hessian", describe(&hessian), &hessian_out, reference);
     split_row.print();

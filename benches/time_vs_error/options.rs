@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser};
 use irradiance_cache::glam::Vec3;
+use irradiance_cache_tracer::cli::{CameraOverrides, parse_vec3};
 
 use crate::settings::CacheRun;
 use crate::variant::Variant;
@@ -41,7 +42,7 @@ struct Cli {
     #[arg(long)]
     height: Option<u32>,
     #[command(flatten)]
-    camera: CameraOverrides,
+    camera: CameraArgs,
     /// Samples per pixel of the reference (default 1024 quick, 4096 quick on the
     /// interiors, 8192 otherwise).
     #[arg(long)]
@@ -83,7 +84,7 @@ struct Cli {
 
 /// Overrides of the scene's camera.
 #[derive(Args, Clone, Copy, Debug)]
-pub struct CameraOverrides {
+pub struct CameraArgs {
     /// Eye position x,y,z.
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, value_name = "x,y,z")]
     pub eye: Option<Vec3>,
@@ -96,6 +97,18 @@ pub struct CameraOverrides {
     /// Vertical field of view, degrees.
     #[arg(long)]
     pub fov: Option<f32>,
+}
+
+impl CameraArgs {
+    /// The overrides as the tracer's command lines share them.
+    pub fn overrides(&self) -> CameraOverrides {
+        CameraOverrides {
+            eye: self.eye,
+            target: self.target,
+            up: self.up,
+            fov: self.fov,
+        }
+    }
 }
 
 /// The deep references at each cache run's worst-pixel candidates ([`crate::deep`]).
@@ -129,7 +142,7 @@ pub struct Options {
     /// Image size if given (else from the scene's film aspect, see [`crate::setup`]).
     pub width: Option<u32>,
     pub height: Option<u32>,
-    pub camera: CameraOverrides,
+    pub camera: CameraArgs,
     pub reference_spp: u32,
     pub path_spp: Vec<u32>,
     pub cache_runs: Vec<CacheRun>,
@@ -204,10 +217,6 @@ fn parse_list<T: std::str::FromStr, const N: usize>(s: &str) -> Result<[T; N], S
     values
         .try_into()
         .map_err(|_| format!("expected {N} comma-separated values, got {n}"))
-}
-
-fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    parse_list(s).map(Vec3::from_array)
 }
 
 fn parse_cells(s: &str) -> Result<[u32; 2], String> {

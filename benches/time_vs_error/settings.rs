@@ -102,7 +102,7 @@ impl CacheRun {
             settings.light_samples = self.pixel_light_samples;
         }
         if self.contrast > 0.0 {
-            settings.cache.contrast_threshold = Some(self.contrast);
+            settings.cache.config.contrast_threshold = Some(self.contrast);
         }
         if self.secondary > 0.0 {
             settings.cache.secondary = Some(irradiance_cache_tracer::render::SecondarySettings {
@@ -149,7 +149,7 @@ fn parse<T: std::str::FromStr>(s: &str) -> Result<T, String> {
 /// The cache settings of a run, from the library's defaults, with `variants` switched.
 fn cache_settings(r: &CacheRun, variants: &[Variant]) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
-    s.cache.accuracy = r.accuracy;
+    s.cache.config.accuracy = r.accuracy;
     s.cache.polar_cells = r.polar;
     s.cache.azimuthal_cells = r.azimuthal;
     s.cache.record_light_samples = r.light_samples;
@@ -176,11 +176,12 @@ pub fn describe(s: &RenderSettings) -> String {
         format!(" ls={}", s.light_samples)
     };
     let contrast = c
+        .config
         .contrast_threshold
         .map_or(String::new(), |t| format!(" t={t}"));
     format!(
         "a={} {}x{} rls={}{secondary}{pixel_light_samples}{contrast}",
-        c.accuracy, c.polar_cells, c.azimuthal_cells, c.record_light_samples
+        c.config.accuracy, c.polar_cells, c.azimuthal_cells, c.record_light_samples
     )
 }
 
@@ -198,7 +199,7 @@ pub fn at_record_count(
         let out = render(scene, camera, &settings);
         let records = out.records.len().max(1) as f64;
         let miss = (records / target as f64).ln();
-        let a = f64::from(settings.cache.accuracy);
+        let a = f64::from(settings.cache.config.accuracy);
         if best.as_ref().is_none_or(|(m, _, _)| miss.abs() < m.abs()) {
             best = Some((miss, settings, out));
         }
@@ -214,7 +215,7 @@ pub fn at_record_count(
             _ => -2.0,
         };
         previous = Some((a.ln(), miss));
-        settings.cache.accuracy = (a.ln() - miss / slope).exp().clamp(0.01, 2.0) as f32;
+        settings.cache.config.accuracy = (a.ln() - miss / slope).exp().clamp(0.01, 2.0) as f32;
     }
     let (_, settings, out) = best.expect("at least one render");
     (settings, out)

@@ -1,16 +1,14 @@
 //! The first steps: the scene, its view, and the reference with its noise.
 
-use std::path::Path;
-
-use crate::options::{CameraOverrides, Options};
-use irradiance_cache_tracer::camera::{Camera, CameraPose};
+use crate::options::Options;
+use irradiance_cache_tracer::camera::Camera;
+use irradiance_cache_tracer::cli::{DefaultSize, camera_for, image_size, load_scene};
 use irradiance_cache_tracer::light::LightSelection;
 use irradiance_cache_tracer::measure::metrics::{
     Reference, bias_noise, dynamic_range_share, noise_worst_percent_share, power_noise_share,
     reference_noise,
 };
 use irradiance_cache_tracer::measure::reference;
-use irradiance_cache_tracer::mitsuba::{Conductors, load_mitsuba};
 use irradiance_cache_tracer::scene::Scene;
 
 /// Draws averaged for [`power_noise_share`].
@@ -25,9 +23,16 @@ pub struct View {
 impl View {
     /// Loads the options' scene and frames it; prints what it is.
     pub fn load(options: &Options) -> Result<Self, String> {
-        let scene = load_scene(&options.scene)?;
-        let (width, height) = image_size(options, &scene);
-        let camera = camera_for(&scene, &options.camera, width, height);
+        let scene = Scene::build(load_scene(&options.scene)?, LightSelection::Power);
+        // About 256² pixels (quick: 128²) at the film's aspect ratio, unless given.
+        let side = if options.quick { 128 } else { 256 };
+        let (width, height) = image_size(
+            options.width,
+            options.height,
+            scene.resolution,
+            DefaultSize::Area { side },
+        );
+        let camera = camera_for(&scene, &options.camera.overrides(), width, height);
         let p = camera.pose;
         println!(
             "scene '{}' ({} triangles), {width}x{height}, {} threads{}; camera eye {:?} \
@@ -55,51 +60,6 @@ impl View {
             self.camera.height
         )
     }
-}
-
-fn load_scene(name: &str) -> Result<Scene, String> {
-    let data = match irradiance_cache_tracer::procedural::procedural_scene(name) {
-        Some(scene) => scene?,
-        None if name.ends_with(".xml") => load_mitsuba(Path::new(name), Conductors::Diffuse)?.0,
-        None => irradiance_cache_tracer::obj::load_obj(Path::new(name))?.0,
-    };
-    Ok(Scene::build(data, LightSelection::Power))
-}
-
-/// The image size: the options', else `side`² pixels at the aspect ratio of the scene's
-/// film (width rounded to a multiple of 16), `side` = 128 quick, 256 otherwise.
-fn image_size(options: &Options, scene: &Scene) -> (u32, u32) {
-    let side = if options.quick { 128.0 } else { 256.0 };
-    let aspect = scene
-        .resolution
-        .filter(|&(w, h)| w > 0 && h > 0)
-        .map_or(1.0, |(w, h)| f64::from(w) / f64::from(h));
-    let w = options
-        .width
-        .unwrap_or(((side * aspect.sqrt() / 16.0).round() * 16.0) as u32)
-        .max(1);
-    let h = options
-        .height
-        .unwrap_or(((f64::from(w) / aspect).round() as u32).max(1));
-    (w, h)
-}
-
-/// The scene's camera (or one framing its bounds) with the overrides.
-fn camera_for(scene: &Scene, overrides: &CameraOverrides, width: u32, height: u32) -> Camera {
-    let fov = overrides
-        .fov
-        .or(scene.camera.map(|c| c.fov_degrees))
-        .unwrap_or(50.0);
-    let base = scene
-        .camera
-        .unwrap_or_else(|| CameraPose::framing(&scene.bounds, fov));
-    let pose = CameraPose {
-        eye: overrides.eye.unwrap_or(base.eye),
-        target: overrides.target.unwrap_or(base.target),
-        up: overrides.up.unwrap_or(base.up),
-        fov_degrees: fov,
-    };
-    Camera::new(pose, width, height)
 }
 
 /// The converged reference (loaded or rendered, [`reference::get`]); prints its own noise

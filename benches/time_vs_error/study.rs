@@ -82,7 +82,7 @@ fn cache_run(
 ) {
     let mut settings = r.settings(&options.variants);
     if let Some(multiplier) = options.multiplier {
-        settings.cache.second_pass_multiplier = multiplier;
+        settings.cache.config.second_pass_multiplier = multiplier;
     }
     if let Some(seed) = options.seed {
         settings.seed = seed;

@@ -125,7 +125,7 @@ impl Variant {
     /// Switches this heuristic in `s`. `rminX` without pixel limits and `bmin=S` without
     /// brightness spacing (from an earlier variant) leave `s` as it is, with a warning.
     pub fn apply(self, s: &mut RenderSettings) {
-        let c = &mut s.cache;
+        let c = &mut s.cache.config;
         match self {
             Self::NoGradients => c.gradients = GradientTerms::NONE,
             Self::NoRotationalGradient => c.gradients.rotational = false,
