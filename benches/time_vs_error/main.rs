@@ -96,8 +96,8 @@ fn run(options: &Options) -> Result<(), String> {
     let view = View::load(options)?;
     let reference = setup::reference(options, &view);
     let mut rows = study::path_runs(options, &view, &reference);
-    let cache = study::cache_runs(options, &view, &reference);
-    rows.extend(cache.rows.iter().cloned());
+    let mut cache = study::cache_runs(options, &view, &reference);
+    rows.append(&mut cache.rows);
 
     let baseline = options.study.settings(&options.variants);
     let mut sections = String::new();
