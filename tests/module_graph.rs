@@ -117,15 +117,18 @@ fn name(m: &Module) -> String {
     }
 }
 
-#[test]
-fn library_modules_have_no_import_circles() {
-    // `MODULE_GRAPH_SRC=/other/src` checks another tree (e.g. an older commit's).
-    let root = std::env::var_os("MODULE_GRAPH_SRC").map_or_else(
-        || Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
-        Into::into,
-    );
+/// The modules under `root` (a crate's `src/`), their import edges, and the circles among
+/// them.
+#[allow(clippy::type_complexity)]
+fn import_graph(
+    root: &Path,
+) -> (
+    BTreeSet<Module>,
+    BTreeMap<Module, BTreeSet<Module>>,
+    Vec<String>,
+) {
     let mut sources = BTreeMap::new();
-    collect(&root, &root, &mut sources);
+    collect(root, root, &mut sources);
     let modules: BTreeSet<Module> = sources.keys().cloned().collect();
     let mut edges: BTreeMap<Module, BTreeSet<Module>> = BTreeMap::new();
     for (module, text) in &sources {
@@ -173,6 +176,17 @@ fn library_modules_have_no_import_circles() {
             visit(m, &edges, &mut state, &mut Vec::new(), &mut circles);
         }
     }
+    (modules, edges, circles)
+}
+
+#[test]
+fn library_modules_have_no_import_circles() {
+    // `MODULE_GRAPH_SRC=/other/src` checks another tree (e.g. an older commit's).
+    let root = std::env::var_os("MODULE_GRAPH_SRC").map_or_else(
+        || Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        Into::into,
+    );
+    let (modules, edges, circles) = import_graph(&root);
     assert!(
         circles.is_empty(),
         "import circles in src/:\n{}",
@@ -181,6 +195,22 @@ fn library_modules_have_no_import_circles() {
     // The check sees the modules it should.
     assert!(modules.contains(&vec!["sampler".to_owned(), "hessian".to_owned()]));
     assert!(edges[&vec!["cache".to_owned()]].contains(&vec!["config".to_owned()]));
+}
+
+/// The example tracer's crate (`examples/tracer/src`) has no import circle either.
+#[test]
+fn tracer_modules_have_no_import_circles() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/tracer/src");
+    let (modules, edges, circles) = import_graph(&root);
+    assert!(
+        circles.is_empty(),
+        "import circles in examples/tracer/src/:\n{}",
+        circles.join("\n")
+    );
+    // The check sees the modules it should.
+    let module = |path: &str| path.split("::").map(str::to_owned).collect::<Module>();
+    assert!(modules.contains(&module("integrator::record")));
+    assert!(edges[&module("render::tiles")].contains(&module("integrator")));
 }
 
 /// The parser finds a circle when there is one.

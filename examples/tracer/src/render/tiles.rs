@@ -2,6 +2,7 @@
 //! layers: tiles → pixel sample → Li).
 
 use irradiance_cache::glam::{Vec2, Vec3};
+use irradiance_cache::sampler::Pcg32;
 use irradiance_cache::{HemisphereSampler, QueryPoint, QueryReuse, StratifiedSampler};
 use rayon::prelude::*;
 
@@ -105,40 +106,63 @@ impl Renderer<'_> {
     where
         for<'p> &'p P: HemisphereSampler,
     {
-        let base_spp = self.settings.spp.max(1);
-        let jittered = self.settings.jitter.unwrap_or(base_spp > 1);
-        let refine = jittered && self.settings.edge_spp_factor > 1;
         let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
         for y in y0..y1 {
             for x in x0..x1 {
-                let pixel = [x, y];
-                let spp = if refine && self.is_edge(pixel) {
-                    base_spp * self.settings.edge_spp_factor
-                } else {
-                    base_spp
-                };
-                let mut rng = self.pixel_rng(pixel, 3);
-                let mut sum = Radiance::default();
-                for i in 0..spp {
-                    let ray = self.camera_ray(pixel, i, &mut rng);
-                    sum += match self.settings.integrator {
-                        IntegratorKind::Path => self.integrator.path(
-                            ray,
-                            self.settings.per_sample(self.settings.light_samples),
-                            &mut rng,
-                        ),
-                        IntegratorKind::IrradianceCache => {
-                            let primary = self.primary(ray, pixel);
-                            let e = primary.query.map(|q| self.irradiance(worker, samplers, &q));
-                            self.shade(&primary, e, &mut rng)
-                        }
-                    };
-                }
-                worker.reuse.clear();
-                out.push(sum.scaled(1.0 / spp as f32));
+                out.push(self.render_pixel(worker, samplers, [x, y]));
             }
         }
         out
+    }
+
+    /// The mean radiance of a pixel's camera samples: `spp` of them, times
+    /// [`RenderSettings::edge_spp_factor`](super::RenderSettings::edge_spp_factor) at an
+    /// edge of jittered samples.
+    fn render_pixel<P>(&self, worker: &mut Worker, samplers: &P, pixel: [u32; 2]) -> Radiance
+    where
+        for<'p> &'p P: HemisphereSampler,
+    {
+        let base_spp = self.settings.spp.max(1);
+        let jittered = self.settings.jitter.unwrap_or(base_spp > 1);
+        let refine = jittered && self.settings.edge_spp_factor > 1;
+        let spp = if refine && self.is_edge(pixel) {
+            base_spp * self.settings.edge_spp_factor
+        } else {
+            base_spp
+        };
+        let mut rng = self.pixel_rng(pixel, 3);
+        let mut sum = Radiance::default();
+        for i in 0..spp {
+            let ray = self.camera_ray(pixel, i, &mut rng);
+            sum += self.li(worker, samplers, ray, pixel, &mut rng);
+        }
+        worker.reuse.clear();
+        sum.scaled(1.0 / spp as f32)
+    }
+
+    /// The radiance along a camera ray through `pixel`, by the render's integrator.
+    fn li<P>(
+        &self,
+        worker: &mut Worker,
+        samplers: &P,
+        ray: Ray,
+        pixel: [u32; 2],
+        rng: &mut Pcg32,
+    ) -> Radiance
+    where
+        for<'p> &'p P: HemisphereSampler,
+    {
+        match self.settings.integrator {
+            IntegratorKind::Path => {
+                let light_samples = self.settings.per_sample(self.settings.light_samples);
+                self.integrator.path(ray, light_samples, rng)
+            }
+            IntegratorKind::IrradianceCache => {
+                let primary = self.primary(ray, pixel);
+                let e = primary.query.map(|q| self.irradiance(worker, samplers, &q));
+                self.shade(&primary, e, rng)
+            }
+        }
     }
 
     /// The cached irradiance at a query (through last-query reuse when enabled).

@@ -724,7 +724,20 @@ pub fn atrium() -> SceneData {
             warm,
         );
     }
-    // Columns with bases and capitals, arches between them, a beam on the arches.
+    atrium_colonnades(&mut b, stone);
+    let mut data = b.finish();
+    data.camera = Some(CameraPose {
+        eye: Vec3::new(0.8, 1.7, 6.0),
+        target: Vec3::new(20.0, 4.0, 6.0),
+        up: Vec3::Y,
+        fov_degrees: 65.0,
+    });
+    data
+}
+
+/// The atrium's two rows of eight columns with bases and capitals, arches between them and
+/// a beam on the arches.
+fn atrium_colonnades(b: &mut Builder, stone: u32) {
     let (column_height, radius, spacing, first) = (6.0, 0.35, 2.7, 2.55);
     for z in [3.0, 9.0] {
         for i in 0..8 {
@@ -763,14 +776,6 @@ pub fn atrium() -> SceneData {
             stone,
         );
     }
-    let mut data = b.finish();
-    data.camera = Some(CameraPose {
-        eye: Vec3::new(0.8, 1.7, 6.0),
-        target: Vec3::new(20.0, 4.0, 6.0),
-        up: Vec3::Y,
-        fov_degrees: 65.0,
-    });
-    data
 }
 
 /// Coarse meshes with vertex normals in a room lit by the sky through a roof opening: a
@@ -957,29 +962,16 @@ fn arcade(
     let across = along.cross(Vec3::Y).normalize();
     let segments = 48;
     let (r0, r1) = (0.5 * spacing - column_radius, 0.5 * spacing);
-    for i in 0..=bays {
-        let c = start + along * (spacing * i as f32);
-        b.cylinder(
-            c + Vec3::Y * 0.3,
-            column_radius,
-            spring - 0.6,
-            48,
-            16,
-            material,
-        );
-        b.cuboid(
-            c + Vec3::Y * 0.15,
-            Vec3::new(0.45, 0.15, 0.45),
-            0.0,
-            material,
-        );
-        b.cuboid(
-            c + Vec3::Y * (spring - 0.15),
-            Vec3::new(0.42, 0.15, 0.42),
-            0.0,
-            material,
-        );
-    }
+    arcade_columns(
+        b,
+        start,
+        along,
+        spacing,
+        bays,
+        spring,
+        column_radius,
+        material,
+    );
     let half = across * (0.5 * depth);
     for i in 0..bays {
         let centre = start + along * (spacing * (i as f32 + 0.5)) + Vec3::Y * spring;
@@ -1055,6 +1047,44 @@ fn arcade(
     b.cuboid(wall_centre, half_size, 0.0, material);
 }
 
+/// The columns of an [`arcade`], at `start` + i · `spacing` · `along` for i = 0..=`bays`:
+/// smooth cylinders up to `spring` on square bases, under square capitals.
+#[allow(clippy::too_many_arguments)]
+fn arcade_columns(
+    b: &mut Builder,
+    start: Vec3,
+    along: Vec3,
+    spacing: f32,
+    bays: u32,
+    spring: f32,
+    column_radius: f32,
+    material: u32,
+) {
+    for i in 0..=bays {
+        let c = start + along * (spacing * i as f32);
+        b.cylinder(
+            c + Vec3::Y * 0.3,
+            column_radius,
+            spring - 0.6,
+            48,
+            16,
+            material,
+        );
+        b.cuboid(
+            c + Vec3::Y * 0.15,
+            Vec3::new(0.45, 0.15, 0.45),
+            0.0,
+            material,
+        );
+        b.cuboid(
+            c + Vec3::Y * (spring - 0.15),
+            Vec3::new(0.42, 0.15, 0.42),
+            0.0,
+            material,
+        );
+    }
+}
+
 /// An arcaded cloister under an open sky: a 20 × 12 m court, open above, with arcades of
 /// smooth columns and semicircular arches on all four sides, 3.5 m deep walkways behind
 /// them under a flat roof, and outer walls pierced by doorways into dark corridors (6–10 m
@@ -1124,11 +1154,31 @@ pub fn courtyard() -> SceneData {
             stone,
         );
     }
-    // Outer walls, up to the parapet, with doorways into dark corridors.
-    let h = parapet;
+    courtyard_outer_walls(&mut b, [x0, x1, z0, z1], parapet, plaster, dark);
+    let mut data = b.finish();
+    data.sky = Some(Sky::constant(Vec3::new(1.0, 1.05, 1.15)));
+    // In the south walkway, looking down it towards the far corner.
+    data.camera = Some(CameraPose {
+        eye: Vec3::new(-2.6, 1.6, -1.8),
+        target: Vec3::new(22.0, 2.0, 1.5),
+        up: Vec3::Y,
+        fov_degrees: 60.0,
+    });
+    data
+}
+
+/// The courtyard's outer walls around \[x0, x1\] × \[z0, z1\], `h` high, with doorways into
+/// dark corridors.
+fn courtyard_outer_walls(
+    b: &mut Builder,
+    [x0, x1, z0, z1]: [f32; 4],
+    h: f32,
+    plaster: u32,
+    dark: u32,
+) {
     let side_doors = [(6.5, 1.2, 2.6), (13.5, 1.2, 2.6), (20.5, 1.2, 2.6)];
     wall_with_doors(
-        &mut b,
+        b,
         Vec3::new(x0, 0.0, z0),
         Vec3::X,
         x1 - x0,
@@ -1140,7 +1190,7 @@ pub fn courtyard() -> SceneData {
         dark,
     );
     wall_with_doors(
-        &mut b,
+        b,
         Vec3::new(x0, 0.0, z1),
         Vec3::X,
         x1 - x0,
@@ -1152,7 +1202,7 @@ pub fn courtyard() -> SceneData {
         dark,
     );
     wall_with_doors(
-        &mut b,
+        b,
         Vec3::new(x0, 0.0, z0),
         Vec3::Z,
         z1 - z0,
@@ -1164,7 +1214,7 @@ pub fn courtyard() -> SceneData {
         dark,
     );
     wall_with_doors(
-        &mut b,
+        b,
         Vec3::new(x1, 0.0, z0),
         Vec3::Z,
         z1 - z0,
@@ -1175,16 +1225,6 @@ pub fn courtyard() -> SceneData {
         plaster,
         dark,
     );
-    let mut data = b.finish();
-    data.sky = Some(Sky::constant(Vec3::new(1.0, 1.05, 1.15)));
-    // In the south walkway, looking down it towards the far corner.
-    data.camera = Some(CameraPose {
-        eye: Vec3::new(-2.6, 1.6, -1.8),
-        target: Vec3::new(22.0, 2.0, 1.5),
-        up: Vec3::Y,
-        fov_degrees: 60.0,
-    });
-    data
 }
 
 /// `data` with every vertex normal replaced by the angle-weighted mean of the face normals of
