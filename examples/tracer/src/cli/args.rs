@@ -1,4 +1,6 @@
 //! The `render` example's command line.
+// clap shows these doc comments as the `--help` text, where `[default: …]` is plain text.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 use std::path::PathBuf;
 

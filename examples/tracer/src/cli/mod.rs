@@ -7,7 +7,7 @@
 //! * [`scene`]: the scene, camera and image size asked for;
 //! * [`settings`]: the render settings asked for ([`render_settings`]);
 //! * [`summary`]: the printed summary of a render; [`output`]: the images written;
-//! * [`run`]: the example from its command line to its files ([`main`]).
+//! * [`run`](mod@run): the example from its command line to its files ([`main`]).
 
 pub mod args;
 pub mod output;

@@ -8,17 +8,17 @@ use super::Integrator;
 use super::direct::Nee;
 use crate::sampling::{Kronecker, luminance};
 
-/// The spread σ/μ of one light sample at which [`Integrator::direct_adaptive`] takes its
+/// The spread σ/μ of one light sample at which `Integrator::direct_adaptive` takes its
 /// nominal count (¾ of the budget after the pilot): a penumbra takes more, a lit wall fewer.
 /// At 0.5 the Cornell box's pixels take 0.72 of the budget on average.
 pub const ADAPTIVE_SPREAD: f32 = 0.5;
 
-/// The smallest budget [`Integrator::direct_adaptive`] adapts: below it the pilot (a quarter
+/// The smallest budget `Integrator::direct_adaptive` adapts: below it the pilot (a quarter
 /// of the budget) is too short to tell a penumbra from its own noise, and a fixed count of
 /// low-discrepancy samples does better (docs/benchmarks.md).
 pub const ADAPTIVE_MIN_BUDGET: u32 = 128;
 
-/// The light samples [`Integrator::direct_adaptive`] takes in all for a `budget` (at least
+/// The light samples `Integrator::direct_adaptive` takes in all for a `budget` (at least
 /// [`ADAPTIVE_MIN_BUDGET`]) when its pilot of budget/4 samples measured `spread` = σ/μ:
 /// n = n₁ + ¾·budget · spread/[`ADAPTIVE_SPREAD`], clamped to \[n₁ + budget/8, 4·budget\].
 pub fn adaptive_sample_count(budget: u32, spread: f32) -> u32 {

@@ -1,5 +1,11 @@
 //! The two integrators, `path` and `ic`, and the ray caster that builds cache records.
 //!
+//! One file per part, all on the shared [`Integrator`]: `path.rs` ([`Integrator::path`] and
+//! the path walk), `cached.rs` ([`Integrator::irradiance_cached`], `ic` at a primary hit),
+//! `direct.rs` (next-event estimation and its MIS weights), `adaptive.rs` (adaptive light
+//! samples), `record.rs` ([`RecordCaster`], the library's [`RayCaster`] for record rays) and
+//! `secondary.rs` ([`SecondaryCache`] for the hits of record rays).
+//!
 //! # Path tracing with next-event estimation
 //! At every vertex, direct light is estimated by sampling a light (a shadow ray), and the
 //! path continues along a BSDF sample. Emitters hit by a BSDF sample are weighted against
@@ -22,6 +28,8 @@
 //! With [`Integrator::sky_in_cache`] the records carry the sky's dome instead: their rays
 //! that escape see it, and the primary hit's diffuse lobe samples only the emitters and the
 //! sun.
+//!
+//! [`RayCaster`]: irradiance_cache::RayCaster
 
 mod adaptive;
 mod cached;
@@ -147,7 +155,7 @@ pub struct Integrator<'a> {
     /// opening is smooth, expensive to sample per pixel and what a cache is good at.
     pub sky_in_cache: bool,
     /// `ic`: the primary hit's light samples adapt to the spread of a pilot
-    /// ([`Integrator::direct_adaptive`]); off, every pixel takes the same count.
+    /// (`Integrator::direct_adaptive`); off, every pixel takes the same count.
     pub adaptive_light_samples: bool,
 }
 

@@ -1,14 +1,20 @@
 //! The render entry point: [`render`] runs the passes and returns images, timings and
 //! cache statistics.
 //!
+//! Execution lives here, shading in [`integrator`](crate::integrator): `settings.rs` says
+//! what to do ([`RenderSettings`]), the passes (`passes.rs`: the overture, the first pass,
+//! one-pass rendering) fill the cache (`cache.rs`: [`build_cache`]), and the image pass
+//! (`tiles.rs`) renders in pbrt-v4's layers, tile loop → pixel sample → `Li`; `renderer.rs`
+//! holds a render's state, `output.rs` what it produced ([`RenderOutput`]).
+//!
 //! # Passes (`ic`)
 //! * **Two passes** (the class, ch. 3). The first pass makes no image: it visits the pixels
-//!   in a [`PixelOrder`](irradiance_cache::passes::PixelOrder), one primary ray through each pixel centre, and queries the cache
+//!   in a [`PixelOrder`], one primary ray through each pixel centre, and queries the cache
 //!   at every hit with a diffuse lobe, in waves of `wave_size` pixels answered by
 //!   [`IrradianceCache::fill_wave`] (deterministic whatever the thread count). The second
-//!   pass renders the image in parallel tiles with the cache in [`CacheMode::ReadOnly`](irradiance_cache::CacheMode::ReadOnly)
-//!   (misses sampled, not stored) or [`CacheMode::InterpolateAndFill`](irradiance_cache::CacheMode::InterpolateAndFill) (misses inserted), both
-//!   at a · `second_pass_multiplier`.
+//!   pass renders the image in parallel tiles with the cache in [`CacheMode::ReadOnly`]
+//!   (misses sampled, not stored) or [`CacheMode::InterpolateAndFill`] (misses inserted),
+//!   both at a · `second_pass_multiplier`.
 //! * **One pass**: the image is shaded while the cache fills, in scanline order — waves of
 //!   `wave_size` pixels, every camera sample queried through `fill_wave` and shaded with the
 //!   answer — which shows the artifacts the first pass removes.
@@ -16,10 +22,15 @@
 //! # Features enabled only when needed
 //! * glossy materials → records are shaded diffuse only ([`SampleRay::diffuse_only`]);
 //! * a moving object → queries carry the sample time and hits on the object are reprojected
-//!   to t = 0 ([`Reprojection`](irradiance_cache::Reprojection));
-//! * more than one sample per pixel → last-query reuse ([`QueryReuse`](irradiance_cache::QueryReuse)) per tile worker.
+//!   to t = 0 ([`Reprojection`]);
+//! * more than one sample per pixel → last-query reuse ([`QueryReuse`]) per tile worker.
 //!
+//! [`PixelOrder`]: irradiance_cache::passes::PixelOrder
+//! [`CacheMode::ReadOnly`]: irradiance_cache::CacheMode::ReadOnly
+//! [`CacheMode::InterpolateAndFill`]: irradiance_cache::CacheMode::InterpolateAndFill
 //! [`SampleRay::diffuse_only`]: irradiance_cache::SampleRay::diffuse_only
+//! [`Reprojection`]: irradiance_cache::Reprojection
+//! [`QueryReuse`]: irradiance_cache::QueryReuse
 
 mod cache;
 mod output;
