@@ -16,9 +16,9 @@ use crate::options::{DeepOptions, Options};
 use crate::setup::View;
 use irradiance_cache_tracer::image::Image;
 use irradiance_cache_tracer::measure::metrics::{
-    self, DeepReference, Reference, worst_percent_share,
+    self, DeepEstimates, Reference, worst_percent_share,
 };
-use irradiance_cache_tracer::measure::reference::{self, DeepKind};
+use irradiance_cache_tracer::measure::reference::{self, DeepKind, DeepReference};
 
 /// The deep check of the cache runs' indirect `renders` (settings, image), as the report's
 /// section on it.
@@ -108,12 +108,12 @@ fn noise_section(
             out,
             "  {}: noise {:.2}%, {:.0} s for the pixels not cached",
             d.kind,
-            100.0 * noise(&mut d.variance.iter().copied()),
+            100.0 * noise(&mut d.estimates.variance.iter().copied()),
             d.seconds
         );
     }
     if let [path, stratified] = deep {
-        let (ratio, chi2) = metrics::deep_agreement(stratified, path);
+        let (ratio, chi2) = metrics::deep_agreement(&stratified.estimates, &path.estimates);
         let _ = writeln!(
             out,
             "  stratified / path-traced mean {ratio:.4}; mean squared difference over their \
@@ -145,7 +145,10 @@ fn share_table(
     header.push_str(" raw |");
     let columns = header.matches('|').count() - 1;
     let mut out = format!("{header}\n|---|---|{}\n", "---:|".repeat(columns - 2));
-    let halves: Vec<DeepReference> = deep.iter().map(|d| d.restricted_to(half_pixels)).collect();
+    let halves: Vec<DeepEstimates> = deep
+        .iter()
+        .map(|d| d.estimates.restricted_to(half_pixels))
+        .collect();
     for (settings, image) in renders {
         let mut row = format!("| ic | {settings} |");
         for (d, h) in deep.iter().zip(&halves) {
@@ -153,12 +156,17 @@ fn share_table(
             let _ = write!(
                 row,
                 " {:.1}% | {:.1}% |",
-                100.0 * share(d),
+                100.0 * share(&d.estimates),
                 100.0 * share(h)
             );
         }
         if let [path, stratified] = deep {
-            let cross = metrics::deep_worst_percent_share(image, reference, stratified, path);
+            let cross = metrics::deep_worst_percent_share(
+                image,
+                reference,
+                &stratified.estimates,
+                &path.estimates,
+            );
             let _ = write!(row, " {:.1}% |", 100.0 * cross);
         }
         let raw = worst_percent_share(image, &reference.indirect);

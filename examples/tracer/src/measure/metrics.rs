@@ -25,18 +25,16 @@ pub struct Reference {
     pub seconds: f64,
 }
 
-/// A deeper reference at a few pixels (see [`deep_worst_percent_share`]).
-pub struct DeepReference {
+/// A deeper reference's estimates at a few pixels (see [`deep_worst_percent_share`]; how
+/// they are rendered: [`super::reference::DeepReference`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeepEstimates {
     /// Row-major pixel indices, ascending.
     pub pixels: Vec<usize>,
     /// The indirect image's mean at each of them.
     pub indirect: Vec<irradiance_cache::glam::Vec3>,
     /// Σ_c of the variance of that mean at each.
     pub variance: Vec<f64>,
-    /// How it was rendered.
-    pub kind: super::reference::DeepKind,
-    /// Wall-clock seconds its pixels not cached took.
-    pub seconds: f64,
 }
 
 /// Mean squared difference over every channel of every pixel.
@@ -215,7 +213,7 @@ pub fn deep_candidates(images: &[&Image], reference: &Image, fraction: f64) -> V
     (0..chosen.len()).filter(|&i| chosen[i]).collect()
 }
 
-impl DeepReference {
+impl DeepEstimates {
     /// The part of it at `pixels` (a subset of its own, ascending).
     pub fn restricted_to(&self, pixels: &[usize]) -> Self {
         let (mut indirect, mut variance) = (Vec::new(), Vec::new());
@@ -231,15 +229,13 @@ impl DeepReference {
             pixels: pixels.to_vec(),
             indirect,
             variance,
-            kind: self.kind,
-            seconds: self.seconds,
         }
     }
 }
 
 /// Σ_c (x − d)² − Σ_c Var(d) at each pixel of a deep reference: unbiased for the render's
 /// squared error there.
-fn deep_errors(image: &Image, deep: &DeepReference) -> Vec<f64> {
+fn deep_errors(image: &Image, deep: &DeepEstimates) -> Vec<f64> {
     deep.pixels
         .iter()
         .zip(&deep.indirect)
@@ -260,8 +256,8 @@ fn deep_errors(image: &Image, deep: &DeepReference) -> Vec<f64> {
 pub fn deep_worst_percent_share(
     image: &Image,
     reference: &Reference,
-    rank: &DeepReference,
-    measure: &DeepReference,
+    rank: &DeepEstimates,
+    measure: &DeepEstimates,
 ) -> f64 {
     assert_eq!(
         rank.pixels, measure.pixels,
@@ -280,8 +276,8 @@ pub fn deep_worst_percent_share(
 /// How well two deep references at the same pixels agree: the ratio of their means, and the
 /// mean over the pixels of Σ_c (a − b)² / (Var a + Var b), ≈ 1 if they differ by their
 /// noise alone.
-pub fn deep_agreement(a: &DeepReference, b: &DeepReference) -> (f64, f64) {
-    let sum = |d: &DeepReference| {
+pub fn deep_agreement(a: &DeepEstimates, b: &DeepEstimates) -> (f64, f64) {
+    let sum = |d: &DeepEstimates| {
         d.indirect
             .iter()
             .map(|c| f64::from(c.element_sum()))

@@ -6,8 +6,9 @@
 //! references), so a render more accurate than the reference is not credited with the
 //! reference's noise.
 
+// metrics (images in, numbers out) ← reference (renders them): no import runs back.
 pub mod metrics;
 pub mod reference;
 
-pub use metrics::{DeepReference, Reference, relative_rmse, relative_rmse_with_noise};
-pub use reference::DeepKind;
+pub use metrics::{DeepEstimates, Reference, relative_rmse, relative_rmse_with_noise};
+pub use reference::{DeepKind, DeepReference};

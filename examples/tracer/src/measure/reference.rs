@@ -11,7 +11,7 @@ use irradiance_cache::sampler::{Pcg32, mix64};
 use rayon::prelude::*;
 use std::f32::consts::FRAC_1_PI;
 
-use super::metrics::{BatchStatistics, DeepReference, Reference, variance_of_mean};
+use super::metrics::{BatchStatistics, DeepEstimates, Reference, variance_of_mean};
 use crate::camera::Camera;
 use crate::image::Image;
 use crate::integrator::{Integrator, RecordCaster};
@@ -210,6 +210,16 @@ const DEEP_SEED: u64 = 0xdee9_5eed;
 /// One pixel of the deep reference: the indirect image's mean and Σ_c of its variance.
 type DeepPixel = (Vec3, f64);
 
+/// A deeper reference at a few pixels: its estimates, and how they were rendered.
+pub struct DeepReference {
+    /// The indirect image's mean and variance at each pixel.
+    pub estimates: DeepEstimates,
+    /// How it was rendered.
+    pub kind: DeepKind,
+    /// Wall-clock seconds its pixels not cached took.
+    pub seconds: f64,
+}
+
 /// How a deep reference estimates the indirect image at its pixels.
 #[derive(Clone, Copy, Debug)]
 pub enum DeepKind {
@@ -307,9 +317,11 @@ pub fn deep(
         .map(|&p| known[p].unwrap_or((Vec3::ZERO, 0.0)))
         .unzip();
     DeepReference {
-        pixels: pixels.to_vec(),
-        indirect,
-        variance,
+        estimates: DeepEstimates {
+            pixels: pixels.to_vec(),
+            indirect,
+            variance,
+        },
         kind,
         seconds,
     }
