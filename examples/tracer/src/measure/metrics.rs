@@ -215,6 +215,9 @@ pub fn deep_candidates(images: &[&Image], reference: &Image, fraction: f64) -> V
 
 impl DeepEstimates {
     /// The part of it at `pixels` (a subset of its own, ascending).
+    ///
+    /// # Panics
+    /// If `pixels` is not an ascending subset of its own.
     pub fn restricted_to(&self, pixels: &[usize]) -> Self {
         let (mut indirect, mut variance) = (Vec::new(), Vec::new());
         let mut at = 0;
@@ -253,6 +256,9 @@ fn deep_errors(image: &Image, deep: &DeepEstimates) -> Vec<f64> {
 /// independent one, the sum is unbiased for the pixels picked, which carry at most the worst
 /// 1 %'s error: a lower estimate. (The candidates were chosen with the full reference, so
 /// its noise subtracted at the pixels left out would be biased low: not mixed in.)
+///
+/// # Panics
+/// If `rank` and `measure` are at different pixels.
 pub fn deep_worst_percent_share(
     image: &Image,
     reference: &Reference,
@@ -440,6 +446,7 @@ pub struct BatchStatistics {
 }
 
 impl BatchStatistics {
+    /// No batches yet, for images of `pixels` pixels.
     pub fn new(pixels: usize) -> Self {
         Self {
             sum: vec![0.0; 3 * pixels],
@@ -448,6 +455,10 @@ impl BatchStatistics {
         }
     }
 
+    /// Adds one batch's image (of the size given to [`new`](Self::new)).
+    ///
+    /// # Panics
+    /// If the image has more pixels than that.
     pub fn add(&mut self, image: &Image) {
         let mut i = 0;
         for y in 0..image.height {
