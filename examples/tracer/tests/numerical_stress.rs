@@ -222,7 +222,7 @@ fn settings(control: ErrorControl) -> RenderSettings {
     s
 }
 
-/// The tracer's `ic` integrator in two passes, as `irradiance_cache_tracer::render` runs it (best-candidate
+/// The tracer's `ic` integrator in two passes, as its `render` runs it (best-candidate
 /// first pass at the pixel centres in waves, lookup-only image pass at a · 1.5), but with
 /// [`PixelSeeded`] records so that a scaled scene gets the same jitter.
 fn render_ic(scene: &Scene, camera: &Camera, settings: &RenderSettings) -> IcRender {

@@ -165,9 +165,11 @@ pub struct RenderSettings {
     pub glossy_samples: u32,
     /// Shade record rays diffuse only (`None`: when the scene has glossy materials).
     pub diffuse_only_records: Option<bool>,
-    /// `ic`: records carry the sky's dome ([`Integrator::sky_in_cache`](crate::integrator::Integrator::sky_in_cache); `None`: when the
+    /// `ic`: records carry the sky's dome ([`Integrator::sky_in_cache`]; `None`: when the
     /// scene has a sky). The indirect image then holds the cached term, Kd/π · E, dome
     /// included, so compare it with a path tracer's only with this off.
+    ///
+    /// [`Integrator::sky_in_cache`]: crate::integrator::Integrator::sky_in_cache
     pub sky_in_cache: Option<bool>,
     /// `ic`: light samples at the primary hit follow a pilot's spread
     /// (`Integrator::direct_adaptive`), `light_samples` on average.
