@@ -14,12 +14,14 @@ mod common;
 use std::sync::RwLock;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use irradiance_cache::__bench::RecordStore;
+use irradiance_cache::__bench::{
+    BruteForce, Octree, RecordIndex, SingleReferenceOctree, record_id,
+};
 use irradiance_cache::config::{TabellionLamorlette, WeightFunction, Weighting};
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::index::{BruteForce, Octree, RecordIndex, SingleReferenceOctree};
-use irradiance_cache::query::{Reprojection, Static};
+use irradiance_cache::query::{NoMotion, Reprojection};
 use irradiance_cache::record::{GradientTerms, RecordId};
-use irradiance_cache::store::RecordStore;
 use irradiance_cache::{Aabb, CacheMode, HemisphereEstimate, IrradianceCache, QueryPoint};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{AABB, RTree};
@@ -42,19 +44,21 @@ impl RecordIndex for RstarIndex {
     fn insert(&mut self, id: RecordId, center: Vec3, radius: f32) {
         let lo = (center - radius).to_array();
         let hi = (center + radius).to_array();
-        self.tree
-            .insert(GeomWithData::new(Rectangle::from_corners(lo, hi), id.0));
+        self.tree.insert(GeomWithData::new(
+            Rectangle::from_corners(lo, hi),
+            id.index() as u32,
+        ));
     }
     fn visit_point(&self, p: Vec3, mut visit: impl FnMut(RecordId)) {
         for item in self.tree.locate_all_at_point(p.to_array()) {
-            visit(RecordId(item.data));
+            visit(record_id(item.data));
         }
     }
     fn visit_sphere(&self, center: Vec3, radius: f32, mut visit: impl FnMut(RecordId)) {
         let envelope =
             AABB::from_corners((center - radius).to_array(), (center + radius).to_array());
         for item in self.tree.locate_in_envelope_intersecting(envelope) {
-            visit(RecordId(item.data));
+            visit(record_id(item.data));
         }
     }
     fn len(&self) -> usize {
@@ -302,7 +306,7 @@ fn bench_features(c: &mut Criterion) {
         let mut sum = 0.0;
         for q in &queries {
             let hit = if reproject {
-                cache.lookup(&Static.to_reference(q))
+                cache.lookup(&NoMotion.to_reference(q))
             } else {
                 cache.lookup(q)
             };

@@ -70,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (width, height, threads) = (48u32, 24u32, 4u32);
     let pixel_angle = 0.9 / width as f32; // radians per pixel
     let mut image = vec![0.0f32; (width * height) as usize];
-    for pass in [CacheMode::Fill, CacheMode::ReadOnly] {
+    for pass in [CacheMode::Fill, CacheMode::InterpolateAndSample] {
         cache.set_mode(pass);
         let band = (width * height / threads) as usize;
         std::thread::scope(|s| {

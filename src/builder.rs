@@ -1,17 +1,16 @@
 //! The builder of an [`IrradianceCache`].
 
 use crate::cache::IrradianceCache;
-use crate::config::{BrightnessSpacing, CacheConfig};
+use crate::config::{
+    BrightnessSpacing, CacheConfig, DistanceMeasure, ErrorControl, GradientTerms, OctreeParams,
+    SpacingConfig, SpacingLimits,
+};
 use crate::error::ConfigError;
 use crate::geometry::Aabb;
-#[cfg(feature = "internals")]
-use crate::index::RecordIndex;
-use crate::index::{Octree, OctreeParams};
-use crate::record::GradientTerms;
-use crate::spacing::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
+use crate::index::Octree;
 use crate::weight::{WeightFunction, Weighting};
 
-impl IrradianceCache<Weighting, Octree> {
+impl IrradianceCache<Weighting> {
     /// A builder with the default configuration for a scene inside `bounds`.
     pub fn builder(bounds: Aabb) -> CacheBuilder<Weighting> {
         CacheBuilder::new(bounds)
@@ -83,10 +82,10 @@ impl<W: WeightFunction> CacheBuilder<W> {
         self
     }
 
-    /// Brightness spacing ([`CacheConfig::brightness_spacing`]); `None` turns it off.
+    /// Brightness spacing ([`SpacingConfig::brightness`]); `None` turns it off.
     #[must_use]
     pub fn brightness_spacing(mut self, spacing: Option<BrightnessSpacing>) -> Self {
-        self.config.brightness_spacing = spacing;
+        self.config.spacing.brightness = spacing;
         self
     }
 
@@ -103,7 +102,6 @@ impl<W: WeightFunction> CacheBuilder<W> {
                 gradients: c.gradients,
                 spacing: c.spacing,
                 contrast_threshold: c.contrast_threshold,
-                brightness_spacing: c.brightness_spacing,
             },
             octree: self.octree,
         }
@@ -116,7 +114,7 @@ impl<W: WeightFunction> CacheBuilder<W> {
         self
     }
 
-    /// All insertion heuristics at once.
+    /// All insertion heuristics at once (brightness spacing included).
     #[must_use]
     pub fn spacing(mut self, spacing: SpacingConfig) -> Self {
         self.config.spacing = spacing;
@@ -165,26 +163,30 @@ impl<W: WeightFunction> CacheBuilder<W> {
         self
     }
 
-    /// The octree's depth and growth limits (default [`OctreeParams::default`]); used by
-    /// [`build`](Self::build), ignored by `build_with_index`.
+    /// The octree's depth and growth limits (default [`OctreeParams::default`]).
     #[must_use]
     pub fn octree(mut self, params: OctreeParams) -> Self {
         self.octree = params;
         self
     }
 
-    /// The cache, indexed by the PBRT-style `Octree` with the [`octree`](Self::octree)
+    /// The cache, indexed by a PBRT-style octree with the [`octree`](Self::octree)
     /// parameters.
-    pub fn build(self) -> Result<IrradianceCache<W, Octree>, ConfigError> {
+    ///
+    /// # Errors
+    /// [`ConfigError`] for invalid bounds or parameters ([`CacheConfig::validate`]).
+    pub fn build(self) -> Result<IrradianceCache<W>, ConfigError> {
         let index = Octree::with_params(self.bounds, self.octree);
         IrradianceCache::with_index(self.bounds, self.config, index)
     }
 
-    /// The cache over another spatial index, built with [`RecordIndex::with_bounds`] (for
-    /// tests and benchmarks).
-    #[cfg(feature = "internals")]
-    pub fn build_with_index<I: RecordIndex>(self) -> Result<IrradianceCache<W, I>, ConfigError> {
-        IrradianceCache::new(self.bounds, self.config)
+    /// The cache's state over another index, for the crate's own comparisons.
+    #[cfg(test)]
+    pub(crate) fn build_core<I: crate::index::RecordIndex>(
+        self,
+    ) -> Result<crate::algorithm::CacheCore<W, I>, ConfigError> {
+        let index = I::with_bounds(self.bounds);
+        crate::algorithm::CacheCore::new(self.bounds, self.config, index)
     }
 }
 
@@ -193,6 +195,7 @@ mod tests {
     use glam::Vec3;
 
     use super::*;
+    use crate::index::RecordIndex;
     use crate::record::RecordId;
 
     #[test]
@@ -208,7 +211,7 @@ mod tests {
             .unwrap();
         // No growth allowed: a record far outside the root goes to the oversized list, and
         // depth 0 keeps every record at the root, so the tree never splits.
-        cache.with_store(|store| {
+        cache.core().with_store(|store| {
             let mut index = store.index().clone();
             index.insert(RecordId(0), Vec3::splat(1e6), 0.1);
             index.insert(RecordId(1), Vec3::splat(0.5), 1e-4);
@@ -216,7 +219,7 @@ mod tests {
             assert_eq!(index.bounds(), Octree::with_params(bounds, params).bounds());
         });
         let default = IrradianceCache::builder(bounds).build().unwrap();
-        default.with_store(|store| {
+        default.core().with_store(|store| {
             let mut index = store.index().clone();
             index.insert(RecordId(0), Vec3::splat(0.5), 1e-4);
             assert!(index.node_count() > 1);

@@ -10,7 +10,7 @@ pub enum QueryError {
     NonFinitePosition,
     /// The normal is zero or not finite.
     DegenerateNormal,
-    /// The accuracy given to [`crate::IrradianceCache::lookup_point`] is not finite and
+    /// The accuracy given to [`crate::IrradianceCache::lookup_with_accuracy`] is not finite and
     /// positive.
     InvalidAccuracy,
 }

@@ -1,33 +1,14 @@
 //! # irradiance-cache
 //!
 //! Irradiance caching (Ward, Rubinstein & Clear 1988) for any CPU ray tracer, with the
-//! production heuristics collected in the SIGGRAPH 2008 class *Practical Global
-//! Illumination with Irradiance Caching* (Křivánek, Gautron, Ward, Jensen, Tabellion,
-//! Christensen):
-//!
-//! * record spacing from the harmonic-mean or minimum ray length, limited by the
-//!   translational gradient and clamped to \[Rmin, Rmax\] in world space or in projected
-//!   pixels ([`config::SpacingConfig`]);
-//! * Hessian-based error control with elliptical records (Schwarzhaupt, Jensen & Jarosz
-//!   2012) as an alternative to the split sphere ([`config::ErrorControl`]);
-//! * neighbor clamping on the unclamped radius;
-//! * Ward–Heckbert rotational and translational gradients ([`record::Record::extrapolate`]);
-//! * Ward's weight and bounded weights that vanish at the record's border
-//!   ([`config::Weighting`]);
-//! * a PBRT-style octree whose lookups walk a single path ([`config::OctreeParams`]);
-//! * a thread-safe facade with two-pass modes and statistics ([`IrradianceCache`]);
-//! * first-pass pixel orders ([`passes`]), last-query reuse and a reprojection hook for
-//!   motion blur ([`query`]);
-//! * versioned, checksummed cache files with parameter fingerprints, atomic saves and
-//!   deterministic merges ([`persist`]).
-//!
-//! The crate root holds the names a tracer needs; [`config`] the types of the configuration's
-//! fields. The internals (record store, spatial indices, neighbor clamping, the Hessian's
-//! derivatives) are private; the `internals` cargo feature makes them public for this crate's
-//! own tests and benchmarks, without semver guarantees.
+//! production heuristics of the SIGGRAPH 2008 class *Practical Global Illumination with
+//! Irradiance Caching* (Křivánek et al.): gradients, neighbor clamping, bounded weights,
+//! Hessian-based error control, a PBRT-style octree, two-pass modes, cache files.
 //!
 //! The renderer supplies shading points ([`CacheQuery`]) and a hemisphere estimator
-//! ([`HemisphereSampler`]); the cache decides when to sample and interpolates otherwise.
+//! ([`HemisphereSampler`], or the built-in [`StratifiedSampler`] over its [`RayCaster`]); the
+//! cache decides when to sample and interpolates otherwise. The crate root holds the names a
+//! tracer needs; [`config`] the types of the configuration's fields.
 //!
 //! ```
 //! use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
@@ -43,10 +24,8 @@
 //! };
 //! let mut sampled = 0;
 //! for i in 0..100 {
-//!     let x = -0.5 + i as f32 / 100.0;
-//!     let shading = QueryPoint::new(Vec3::new(x, 0.0, 0.0), Vec3::Z);
+//!     let shading = QueryPoint::new(Vec3::new(-0.5 + i as f32 / 100.0, 0.0, 0.0), Vec3::Z);
 //!     let outcome = cache.get_or_insert_with(&shading, &mut sampler)?;
-//!     assert!(outcome.irradiance().is_finite());
 //!     sampled += usize::from(!outcome.is_hit());
 //! }
 //! // Most points were interpolated, not sampled.
@@ -55,114 +34,47 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! ## A tracer with its own vector types
-//!
-//! Positions, normals and radiances go in as anything that converts to `[f32; 3]`: every
-//! glam version, nalgebra, cgmath and ultraviolet vectors and `mint` types do, so a tracer
-//! on another math library (or another glam) passes its own values. What comes back
-//! ([`SampleRay`]'s fields, irradiances) is this crate's [`glam::Vec3`]; `.to_array()` turns
-//! it into yours. [`sampler::SamplerPool`] gives each render thread its own sampler.
-//!
-//! ```
-//! use irradiance_cache::{Aabb, CacheQuery, IrradianceCache, RayCaster, SampleRay};
-//! use irradiance_cache::{SampleResult, StratifiedParams, StratifiedSampler};
-//!
-//! // The tracer's own vector type (think `glam` 0.32's `Vec3` or nalgebra's `Vector3`).
-//! #[derive(Clone, Copy, Debug, PartialEq)]
-//! struct V3 { x: f32, y: f32, z: f32 }
-//! impl From<V3> for [f32; 3] {
-//!     fn from(v: V3) -> Self { [v.x, v.y, v.z] }
-//! }
-//! impl From<[f32; 3]> for V3 {
-//!     fn from([x, y, z]: [f32; 3]) -> Self { V3 { x, y, z } }
-//! }
-//!
-//! // Its scene: a grey wall at x = 1 next to a floor point, under a white sky.
-//! #[derive(Clone)]
-//! struct Scene { wall: V3, sky: V3 }
-//! impl RayCaster for Scene {
-//!     fn trace(&self, ray: &SampleRay) -> SampleResult {
-//!         let (o, d) = (V3::from(ray.origin.to_array()), V3::from(ray.direction.to_array()));
-//!         if d.x > 0.0 {
-//!             SampleResult::hit((1.0 - o.x) / d.x, self.wall)
-//!         } else {
-//!             SampleResult::escaped(self.sky)
-//!         }
-//!     }
-//! }
-//!
-//! // Its hit record, described to the cache (or fill a `QueryPoint::new(p, n)` instead).
-//! struct Hit { p: V3, n: V3, pixel_size: f32 }
-//! impl CacheQuery for Hit {
-//!     fn position(&self) -> [f32; 3] { self.p.into() }
-//!     fn normal(&self) -> [f32; 3] { self.n.into() }
-//!     fn projected_pixel_size(&self) -> Option<f32> { Some(self.pixel_size) }
-//! }
-//!
-//! let scene = Scene { wall: V3 { x: 0.2, y: 0.2, z: 0.2 }, sky: V3 { x: 1.0, y: 1.0, z: 1.0 } };
-//! let bounds = Aabb::from_points([V3 { x: -1.0, y: -1.0, z: 0.0 }, V3 { x: 1.0, y: 1.0, z: 1.0 }])
-//!     .expect("two points");
-//! let cache = IrradianceCache::builder(bounds).build()?;
-//! let samplers = StratifiedSampler::per_thread(scene, StratifiedParams::default())?;
-//! let up = V3 { x: 0.0, y: 0.0, z: 1.0 };
-//! std::thread::scope(|s| {
-//!     for t in 0..2 {
-//!         let (cache, samplers) = (&cache, &samplers);
-//!         s.spawn(move || {
-//!             let p = V3 { x: -0.5 + 0.01 * t as f32, y: 0.0, z: 0.0 };
-//!             let hit = Hit { p, n: up, pixel_size: 0.01 };
-//!             let e = cache.get_or_insert_with(&hit, &mut &*samplers).unwrap();
-//!             let e = V3::from(e.irradiance().to_array());
-//!             // Part sky (π), part wall (0.2 π).
-//!             assert!(e.x > 0.2 * std::f32::consts::PI && e.x < std::f32::consts::PI);
-//!         });
-//!     }
-//! });
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
-//!
-//! See `docs/design.md` for the module map and the formulas of the insertion pipeline, and
-//! `docs/integration.md` for linking the crate into an existing tracer.
+//! `docs/design.md` maps the modules and gives the formulas; `docs/integration.md` links the
+//! crate into an existing tracer (a tracer on its own vector types: [`CacheQuery`]).
 #![deny(missing_docs)]
 // `!(x < y)` is how this crate rejects NaN together with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-/// Declares modules that are public with the `internals` cargo feature (for this crate's
-/// tests and benchmarks; not covered by semantic versioning) and private otherwise. Without
-/// the feature, items only those tests reach are unused, hence `allow(dead_code)`.
-macro_rules! internal_modules {
-    ($($name:ident),* $(,)?) => {$(
-        #[cfg(feature = "internals")]
-        pub mod $name;
-        #[cfg(not(feature = "internals"))]
-        #[allow(dead_code, unused_imports)]
-        mod $name;
-    )*};
-}
-
+mod algorithm;
+mod brightness;
 mod builder;
+mod cache;
 pub mod config;
+mod error;
 mod estimate;
+mod geometry;
+mod index;
+mod mode;
+mod neighbor;
+mod outcome;
 pub mod passes;
 pub mod persist;
 pub mod query;
 pub mod record;
 mod rng;
 pub mod sampler;
+mod spacing;
+mod stats;
+mod store;
 mod sync;
-internal_modules!(
-    brightness, cache, error, geometry, index, neighbor, spacing, stats, store, weight
-);
+mod weight;
 
 pub use glam;
 
 // The names a tracer needs (25); configuration types are in [`config`].
 pub use builder::CacheBuilder;
-pub use cache::{CacheMode, IrradianceCache, Outcome};
+pub use cache::IrradianceCache;
 pub use config::CacheConfig;
 pub use error::{CacheError, ConfigError, EstimateError, QueryError};
 pub use estimate::HemisphereEstimate;
 pub use geometry::Aabb;
+pub use mode::CacheMode;
+pub use outcome::Outcome;
 pub use persist::{CacheFile, PersistError};
 pub use query::{CacheQuery, QueryPoint, QueryReuse, Reprojection};
 pub use sampler::{
@@ -170,3 +82,16 @@ pub use sampler::{
 };
 pub use stats::CacheStats;
 pub use store::Interpolation;
+
+/// Not part of the API, no semver: the spatial indices and the record store, for this
+/// crate's own index benchmarks (`benches/index.rs`, `benches/insertion.rs`).
+#[doc(hidden)]
+pub mod __bench {
+    pub use crate::index::{BruteForce, Octree, RecordIndex, SingleReferenceOctree};
+    pub use crate::store::RecordStore;
+
+    /// The id of the record at `index` (what a [`RecordIndex`] reports).
+    pub fn record_id(index: u32) -> crate::record::RecordId {
+        crate::record::RecordId(index)
+    }
+}

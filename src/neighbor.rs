@@ -9,7 +9,7 @@
 //!    region overlaps j's;
 //! 2. then, with the clamped Rⱼ: Rₖ = min(Rₖ, Rⱼ + ‖pⱼ − pₖ‖) for each of them;
 //! 3. every record whose R shrinks gets R' and its gradient scale re-derived
-//!    ([`Record::reclamp`]) and passes the shrink on to its own overlapping
+//!    ([`crate::spacing::reclamp`]) and passes the shrink on to its own overlapping
 //!    neighbours, so the inequality holds for *every* overlapping pair afterwards, not only
 //!    for pairs involving the newest record.
 //!
@@ -35,6 +35,7 @@ use std::collections::BinaryHeap;
 
 use crate::index::RecordIndex;
 use crate::record::{Record, RecordId};
+use crate::spacing::reclamp;
 use crate::store::RecordStore;
 
 /// Records closer than this fraction of the new record's influence radius (a·R') count as
@@ -133,7 +134,7 @@ pub fn clamp_new_record<I: RecordIndex>(
         let neighbor = &store.records()[k.index()];
         limit = limit.min(neighbor.radius_unclamped + record.position.distance(neighbor.position));
     }
-    record.reclamp(limit, gradient_scaling)
+    reclamp(record, limit, gradient_scaling)
 }
 
 /// Steps 2–3: from record `start`, lowers every overlapping neighbour k to
@@ -167,7 +168,7 @@ pub fn propagate<I: RecordIndex>(
         let record = store.record_mut(k);
         let d = source.position.distance(record.position);
         if k != start && d <= theta && r_start < record.radius_unclamped {
-            record.reclamp(r_start, gradient_scaling);
+            reclamp(record, r_start, gradient_scaling);
             reclamps += 1;
             scratch.near.push(k);
             reach = reach.max(d + influence(record));
@@ -212,7 +213,7 @@ pub fn propagate<I: RecordIndex>(
         }
         scratch.finalise(x);
         let record = store.record_mut(x);
-        if !record.reclamp(limit, gradient_scaling) {
+        if !reclamp(record, limit, gradient_scaling) {
             continue;
         }
         reclamps += 1;

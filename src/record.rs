@@ -6,7 +6,7 @@ use crate::geometry::in_support;
 
 /// Index of a record in its cache, stable for the cache's lifetime.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct RecordId(pub u32);
+pub struct RecordId(pub(crate) u32);
 
 impl RecordId {
     /// The index as `usize`, for slicing [`crate::IrradianceCache::records`].
@@ -19,24 +19,6 @@ impl RecordId {
 ///
 /// Entry `c` is the gradient of channel `c` of the irradiance.
 pub type Gradient = [Vec3; 3];
-
-/// min(1, R/R'): the factor step 4 of the pipeline scales the translational gradient by.
-#[must_use]
-pub(crate) fn gradient_scale(radius_unclamped: f32, radius: f32) -> f32 {
-    if radius_unclamped >= radius {
-        1.0
-    } else {
-        radius_unclamped / radius
-    }
-}
-
-/// R' = max(min(R, Rmax), Rmin): step 3 of the pipeline, for a new record and for every
-/// re-clamp ([`Record::reclamp`]).
-#[inline]
-#[must_use]
-pub(crate) fn clamp_radius(radius_unclamped: f32, radius_min: f32, radius_max: f32) -> f32 {
-    radius_unclamped.clamp(radius_min, radius_max)
-}
 
 /// One irradiance record (Ward et al. 1988) with the spacing state of Křivánek et al. 2008.
 ///
@@ -51,11 +33,11 @@ pub(crate) fn clamp_radius(radius_unclamped: f32, radius_min: f32, radius_max: f
 ///   (world space, or from the query's projected pixel size);
 /// * `radius` — R' = max(min(R, Rmax), Rmin), the radius the weights use.
 ///
-/// Keeping all four lets neighbor clamping shrink R later and redo the clamp
-/// ([`Record::reclamp`]); clamping always operates on R, never on R'.
+/// Keeping all four lets neighbor clamping shrink R later and redo the clamp; clamping always
+/// operates on R, never on R'.
 ///
 /// # Anisotropic validity
-/// Hessian-based error control (Schwarzhaupt et al. 2012, [`crate::spacing::ErrorControl`])
+/// Hessian-based error control (Schwarzhaupt et al. 2012, [`crate::config::ErrorControl`])
 /// replaces the sphere by an ellipse in the tangent plane ([`Anisotropy`]): R and R' then
 /// describe the major semi-axis, so the spatial index and neighbor clamping keep working on
 /// the bounding sphere, and the minor semi-axis is a fixed fraction of R'.
@@ -147,34 +129,6 @@ impl Record {
             }
         }
         Ok(())
-    }
-
-    /// Shrinks the unclamped radius R to `radius_unclamped` (if smaller) and redoes steps
-    /// 3–4 from the stored Rmin/Rmax: R' = max(min(R, Rmax), Rmin) (`clamp_radius`), and
-    /// with `gradient_scaling` the translational gradient rescaled to min(1, R/R') of its
-    /// sampled value (`gradient_scale`). Returns whether R shrank. Neighbor clamping and
-    /// merging cache files call it; clamping always operates on R, never on R'.
-    pub fn reclamp(&mut self, radius_unclamped: f32, gradient_scaling: bool) -> bool {
-        // `!(a < b)` also refuses NaN.
-        if !(radius_unclamped < self.radius_unclamped) {
-            return false;
-        }
-        let old_scale = gradient_scale(self.radius_unclamped, self.radius);
-        self.radius_unclamped = radius_unclamped.max(0.0);
-        self.radius = clamp_radius(self.radius_unclamped, self.radius_min, self.radius_max);
-        if gradient_scaling {
-            let new_scale = gradient_scale(self.radius_unclamped, self.radius);
-            // The scale only ever shrinks; from a zero scale the gradient is already zero.
-            let ratio = if old_scale > 0.0 {
-                new_scale / old_scale
-            } else {
-                0.0
-            };
-            if ratio < 1.0 {
-                self.translational_gradient = self.translational_gradient.map(|g| g * ratio);
-            }
-        }
-        true
     }
 
     /// The support radius a·R' at accuracy a: the sphere around [`position`](Self::position)

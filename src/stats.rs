@@ -17,8 +17,8 @@ pub struct CacheStats {
     pub misses: u64,
     /// Records inserted.
     pub inserts: u64,
-    /// Misses answered by sampling without inserting (lookup-only mode).
-    pub sampled_only: u64,
+    /// Misses sampled and answered but not stored ([`crate::CacheMode::InterpolateAndSample`]).
+    pub sampled_not_inserted: u64,
     /// Estimates refused as invalid (NaN or infinite irradiance, NaN distance).
     pub rejected_estimates: u64,
     /// Estimates that needed sanitising (negative irradiance, non-finite gradient, negative
@@ -55,7 +55,7 @@ pub(crate) enum Counter {
     Hits,
     Misses,
     Inserts,
-    SampledOnly,
+    SampledNotInserted,
     RejectedEstimates,
     SanitisedEstimates,
     NeighborClamps,
@@ -107,7 +107,7 @@ impl StatsCounters {
             hits: self.total(Counter::Hits),
             misses: self.total(Counter::Misses),
             inserts: self.total(Counter::Inserts),
-            sampled_only: self.total(Counter::SampledOnly),
+            sampled_not_inserted: self.total(Counter::SampledNotInserted),
             rejected_estimates: self.total(Counter::RejectedEstimates),
             sanitised_estimates: self.total(Counter::SanitisedEstimates),
             neighbor_clamps: self.total(Counter::NeighborClamps),

@@ -22,16 +22,21 @@ pub struct Interpolation {
     pub weight_sum: f32,
     /// Number of records with wᵢ > 0.
     pub records_used: u32,
-    /// What the records the contrast rule judged look like (how much they disagree, the
-    /// nearest); `None` unless the rule judged this lookup
-    /// ([`crate::CacheConfig::contrast_threshold`]).
-    pub contributors: Option<Contributors>,
+    /// What the contrast rule judged ([`contributors`](Self::contributors)).
+    pub(crate) contributors: Option<Contributors>,
 }
 
 impl Interpolation {
+    /// What the records the contrast rule judged look like (how much they disagree, the
+    /// nearest); `None` unless the rule judged this lookup
+    /// ([`crate::CacheConfig::contrast_threshold`]).
+    pub fn contributors(&self) -> Option<Contributors> {
+        self.contributors
+    }
+
     /// The answer of a single record at the point, with irradiance `irradiance`.
     #[must_use]
-    pub fn single(irradiance: Vec3) -> Self {
+    pub(crate) fn single(irradiance: Vec3) -> Self {
         let mean = irradiance.element_sum() / 3.0;
         Self {
             irradiance,

@@ -38,10 +38,12 @@ pub trait WeightFunction: Send + Sync {
         record.footprint(accuracy)
     }
 
-    /// Runs `visitor` with the concrete weight function. An enum over several weights (such
+    /// Runs `visitor` with the concrete weight function: an enum over several weights (such
     /// as [`Weighting`]) matches once here, so that the per-record loop of a lookup is
-    /// compiled for the selected weight instead of matching for every candidate; the default
-    /// passes `self`.
+    /// compiled for the selected weight instead of matching for every candidate. The
+    /// crate's mechanics, not part of the API: `WeightVisitor` cannot be named outside the
+    /// crate, so the method can be neither called nor overridden there.
+    #[doc(hidden)]
     fn dispatch<V: WeightVisitor>(&self, visitor: V) -> V::Output
     where
         Self: Sized,
@@ -50,7 +52,8 @@ pub trait WeightFunction: Send + Sync {
     }
 }
 
-/// Work to run with a concrete weight function, through [`WeightFunction::dispatch`].
+/// Work to run with a concrete weight function, through `WeightFunction::dispatch`. Public
+/// in a private module: the crate's lookups implement it, nobody else can name it.
 pub trait WeightVisitor {
     /// What the work returns.
     type Output;
@@ -74,14 +77,16 @@ pub const IN_FRONT_TOLERANCE: f32 = 0.05;
 ///
 /// The second condition is for shading normals that lean off the surface, as vertex normals
 /// averaged over hard edges do across a whole face: there dᵢ is not zero on a flat face,
-/// and the first test alone rejects the records on one side of the point only (those the
-/// normals lean away from), which biases interpolation: −0.4 % on the `courtyard-smooth`
-/// scene, −0.1 % with both tests (docs/benchmarks.md). A real step fails both.
+/// and the first test alone would reject the records on one side of the point only (those
+/// the normals lean away from), biasing interpolation. A real step fails both.
 pub fn is_in_front(record: &Record, point: &QueryPoint, accuracy: f32) -> bool {
     let offset = point.position - record.position;
     let tolerance = -IN_FRONT_TOLERANCE * record.footprint(accuracy);
     let d = 0.5 * offset.dot(point.normal + record.normal);
-    d < tolerance && point.geometric_normal.is_none_or(|n| offset.dot(n) < tolerance)
+    d < tolerance
+        && point
+            .geometric_normal
+            .is_none_or(|n| offset.dot(n) < tolerance)
 }
 
 /// The built-in weights' cheap rejections, run before anything else because most candidates
@@ -343,11 +348,17 @@ mod tests {
         // At +x of the record, the side the normals lean away from:
         // (p − pᵢ)·(n + nᵢ)/2 = −0.2 sin 8° = −0.028 < −τ·a·R' = −0.025.
         let query = QueryPoint::new(Vec3::new(0.2, 0.0, 0.0), lean);
-        assert!(is_in_front(&record, &query, a), "the shading-normal test alone");
+        assert!(
+            is_in_front(&record, &query, a),
+            "the shading-normal test alone"
+        );
         let query = query.with_geometric_normal(Vec3::Z);
         assert!(!is_in_front(&record, &query, a));
-        let weights: [&dyn WeightFunction; 3] =
-            [&Ward, &TabellionLamorlette::default(), &HatProduct::default()];
+        let weights: [&dyn WeightFunction; 3] = [
+            &Ward,
+            &TabellionLamorlette::default(),
+            &HatProduct::default(),
+        ];
         for w in weights {
             assert!(w.weight(&record, &query, a) > 0.0);
         }

@@ -4,14 +4,33 @@
 mod common;
 
 use common::surface_point;
+use irradiance_cache::HemisphereSampler;
 use irradiance_cache::config::SpacingLimits;
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::sampler::FixedSampler;
 use irradiance_cache::{
     Aabb, CacheError, CacheMode, ConfigError, EstimateError, HemisphereEstimate, IrradianceCache,
     QueryError, QueryPoint,
 };
 use proptest::prelude::*;
+
+/// A test double: returns the same estimate everywhere and counts its calls.
+struct FixedSampler {
+    estimate: HemisphereEstimate,
+    calls: u64,
+}
+
+impl FixedSampler {
+    fn new(estimate: HemisphereEstimate) -> Self {
+        Self { estimate, calls: 0 }
+    }
+}
+
+impl HemisphereSampler for FixedSampler {
+    fn sample(&mut self, _point: &QueryPoint) -> HemisphereEstimate {
+        self.calls += 1;
+        self.estimate
+    }
+}
 
 fn cache() -> IrradianceCache {
     IrradianceCache::builder(Aabb::new(Vec3::ZERO, Vec3::splat(10.0)))
@@ -253,7 +272,7 @@ proptest! {
             .build()
             .unwrap();
         for (q, e, mode) in ops {
-            cache.set_mode(match mode { 0 => CacheMode::Fill, 1 => CacheMode::InterpolateAndFill, _ => CacheMode::ReadOnly });
+            cache.set_mode(match mode { 0 => CacheMode::Fill, 1 => CacheMode::InterpolateAndFill, _ => CacheMode::InterpolateAndSample });
             let mut sampler = FixedSampler::new(e);
             if let Ok(outcome) = cache.get_or_insert_with(&q, &mut sampler) {
                 let e = outcome.irradiance();

@@ -3,12 +3,10 @@
 use std::sync::mpsc;
 use std::time::Duration;
 
-use irradiance_cache::config::{SpacingLimits, WeightFunction};
+use irradiance_cache::config::SpacingLimits;
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::index::Octree;
 use irradiance_cache::record::Record;
 use irradiance_cache::sampler::Pcg32;
-use irradiance_cache::store::RecordStore;
 use irradiance_cache::{Aabb, CacheMode, HemisphereEstimate, IrradianceCache, QueryPoint};
 
 const ROOM: f32 = 10.0;
@@ -60,32 +58,21 @@ fn cache() -> IrradianceCache {
         .unwrap()
 }
 
-/// Every overlapping pair satisfies the neighbor-clamping inequality, every record its clamp.
+/// Every overlapping pair (‖pⱼ − pₖ‖ < a·R'ⱼ + a·R'ₖ, the test neighbor clamping uses)
+/// satisfies the neighbor-clamping inequality, every record its clamp.
 fn check_invariants(records: &[Record], accuracy: f32) {
-    let weighting = irradiance_cache::config::Weighting::default();
-    let mut store = RecordStore::<Octree>::new(Aabb::new(Vec3::ZERO, Vec3::splat(ROOM)));
     for r in records {
         assert_eq!(
             r.radius,
             r.radius_unclamped.clamp(r.radius_min, r.radius_max)
         );
-        store
-            .push(*r, weighting.support_radius(r, accuracy))
-            .unwrap();
     }
-    let mut neighbours = Vec::new();
     for r in records {
-        store.overlapping(
-            r.position,
-            accuracy * r.radius,
-            |k| accuracy * k.radius,
-            &mut neighbours,
-        );
-        for k in &neighbours {
-            let k = &records[k.index()];
+        for k in records {
             let d = r.position.distance(k.position);
+            let overlapping = d < accuracy * r.radius + accuracy * k.radius;
             assert!(
-                r.radius_unclamped <= k.radius_unclamped + d,
+                !overlapping || r.radius_unclamped <= k.radius_unclamped + d,
                 "R = {} > {} + {d}",
                 r.radius_unclamped,
                 k.radius_unclamped
@@ -164,7 +151,7 @@ fn waves_build_the_same_cache_with_one_or_two_threads() {
                 let outcomes = cache.fill_wave(wave, || |p: &QueryPoint| estimate(p));
                 answers.extend(outcomes.into_iter().map(|o| o.unwrap().irradiance()));
             }
-            cache.set_mode(CacheMode::ReadOnly);
+            cache.set_mode(CacheMode::InterpolateAndSample);
             (cache.records(), answers)
         })
     };

@@ -102,24 +102,30 @@ fn the_rule_applies_only_to_filling_lookups_with_a_pixel_size() {
     // The second pass never makes a miss of it (it would insert in thread order): both
     // of its modes blend.
     let cache = step(Some(0.5), 1.0, 3.0);
-    for mode in [CacheMode::ReadOnly, CacheMode::InterpolateAndFill] {
+    for mode in [
+        CacheMode::InterpolateAndSample,
+        CacheMode::InterpolateAndFill,
+    ] {
         cache.set_mode(mode);
         assert!(blend(lookup_value(&cache, &origin())), "{mode:?}");
     }
     // An explicit-accuracy lookup is a plain interpolation.
     cache.set_mode(CacheMode::Fill);
-    let i = cache.lookup_point(&origin(), 0.2).unwrap().expect("a hit");
+    let i = cache
+        .lookup_with_accuracy(&origin(), 0.2)
+        .unwrap()
+        .expect("a hit");
     assert!((i.irradiance.x - 2.0).abs() < 1e-5);
-    let judged = i.contributors.expect("the rule judged it");
+    let judged = i.contributors().expect("the rule judged it");
     assert_eq!(judged.darkest, 1.0);
     assert_eq!(judged.brightest, 3.0);
     assert!((judged.nearest_distance - 0.05).abs() < 1e-6);
     // Without the rule nothing is judged (and nothing is tracked).
     let plain = step(None, 1.0, 3.0)
-        .lookup_point(&origin(), 0.2)
+        .lookup_with_accuracy(&origin(), 0.2)
         .unwrap()
         .unwrap();
-    assert_eq!(plain.contributors, None);
+    assert_eq!(plain.contributors(), None);
 }
 
 #[test]
@@ -130,7 +136,7 @@ fn the_first_pass_judges_the_records_the_second_pass_will_blend() {
     cache.insert_record(record(-0.05, 1.0)).unwrap();
     cache.insert_record(record(0.12, 3.0)).unwrap();
     let narrow = cache
-        .lookup_point(&origin(), 0.2)
+        .lookup_with_accuracy(&origin(), 0.2)
         .unwrap()
         .expect("covered at a");
     assert_eq!(narrow.records_used, 1);
@@ -154,7 +160,7 @@ fn a_point_with_its_own_record_is_answered_by_it_alone_in_every_mode() {
     for mode in [
         CacheMode::Fill,
         CacheMode::InterpolateAndFill,
-        CacheMode::ReadOnly,
+        CacheMode::InterpolateAndSample,
     ] {
         cache.set_mode(mode);
         assert_eq!(lookup_value(&cache, &origin()), Some(7.0), "{mode:?}");

@@ -4,7 +4,6 @@ use std::f64::consts::PI;
 
 use irradiance_cache::QueryPoint;
 use irradiance_cache::glam::{DVec3, Vec3};
-use irradiance_cache::sampler::hessian::{mesh_derivatives, tangent_hessian};
 use irradiance_cache::sampler::{
     HemisphereSampler, SampleRay, SampleResult, StratifiedParams, StratifiedSampler,
 };
@@ -70,107 +69,6 @@ impl Occluder {
         let xy = (e(h, h) - e(h, -h) - e(-h, h) + e(-h, -h)) / (4.0 * h * h);
         (gradient, [xx, xy, yy])
     }
-}
-
-fn sample_mesh(occluder: &Occluder, p: DVec3, m: u32, n: u32, seed: u64) -> (f64, DVec3, [f64; 3]) {
-    let params = StratifiedParams {
-        polar_cells: m,
-        azimuthal_cells: n,
-        seed,
-        ..StratifiedParams::default()
-    };
-    let mut sampler = StratifiedSampler::new(occluder.caster(), params).unwrap();
-    sampler.sample(&QueryPoint::new(p.as_vec3(), Vec3::Z));
-    let grid = sampler.grid();
-    let values: Vec<f64> = grid
-        .cells()
-        .iter()
-        .map(|c| f64::from(c.radiance.x))
-        .collect();
-    let d = mesh_derivatives(grid, &values);
-    let h = d.hessian;
-    (
-        d.value,
-        d.gradient,
-        [h.x_axis.x, 0.5 * (h.y_axis.x + h.x_axis.y), h.y_axis.y],
-    )
-}
-
-#[test]
-fn occluder_hessian_converges_to_the_closed_form() {
-    let occluder = Occluder {
-        x: [-0.3, 0.7],
-        y: [-0.4, 0.4],
-        z: 0.5,
-    };
-    let points = [
-        DVec3::ZERO,
-        DVec3::new(0.4, 0.2, 0.0),
-        DVec3::new(-0.5, 0.0, 0.0),
-    ];
-    println!("| M × N | rays | rel. error of E | rel. error of ∇E | rel. error of H |");
-    println!("|---|---|---|---|---|");
-    let mut previous = f64::INFINITY;
-    for (m, n) in [(8, 25), (16, 50), (32, 100), (64, 200)] {
-        let (mut e_err, mut g_err, mut h_err, mut count) = (0.0, 0.0, 0.0, 0.0);
-        for &p in &points {
-            let exact_e = occluder.irradiance(p);
-            let (exact_g, exact_h) = occluder.derivatives(p);
-            let h_norm = exact_h.iter().map(|v| v * v).sum::<f64>().sqrt();
-            for seed in 0..4 {
-                let (e, g, h) = sample_mesh(&occluder, p, m, n, seed);
-                e_err += (e - exact_e).abs() / exact_e;
-                g_err += (DVec3::new(g.x, g.y, 0.0) - exact_g).length() / exact_g.length();
-                let dh: f64 = h
-                    .iter()
-                    .zip(&exact_h)
-                    .map(|(a, b)| (a - b) * (a - b))
-                    .sum::<f64>()
-                    .sqrt();
-                h_err += dh / h_norm;
-                count += 1.0;
-            }
-        }
-        let (e_err, g_err, h_err) = (e_err / count, g_err / count, h_err / count);
-        println!(
-            "| {m} × {n} | {} | {e_err:.2e} | {g_err:.2e} | {h_err:.2e} |",
-            m * n
-        );
-        assert!(
-            h_err < previous,
-            "{m}x{n}: Hessian error {h_err} did not shrink"
-        );
-        previous = h_err;
-    }
-    assert!(previous < 0.1, "finest grid Hessian error {previous}");
-}
-
-#[test]
-fn eigen_axes_follow_the_occluder() {
-    // A long thin occluder along y above the receiver: E changes fastest across it (x), so
-    // the minor axis (larger |λ|) is x and the major axis is y.
-    let occluder = Occluder {
-        x: [-0.1, 0.1],
-        y: [-3.0, 3.0],
-        z: 0.4,
-    };
-    let (_, _, h) = sample_mesh(&occluder, DVec3::ZERO, 32, 100, 1);
-    let th = tangent_hessian(
-        &irradiance_cache::glam::DMat3::from_cols(
-            DVec3::new(h[0], h[1], 0.0),
-            DVec3::new(h[1], h[2], 0.0),
-            DVec3::ZERO,
-        ),
-        Vec3::X,
-        Vec3::Y,
-    );
-    let (_, exact) = occluder.derivatives(DVec3::ZERO);
-    assert!(th.minor_axis.x.abs() > 0.99, "{th:?}");
-    assert!(th.major_axis.y.abs() > 0.99, "{th:?}");
-    assert!(
-        (f64::from(th.minor_eigenvalue) / exact[0] - 1.0).abs() < 0.15,
-        "{th:?} vs {exact:?}"
-    );
 }
 
 #[test]

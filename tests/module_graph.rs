@@ -196,7 +196,7 @@ fn a_circle_is_found() {
 }
 
 /// The crate root exports at most 25 names (besides `glam` and the public modules): the
-/// surface a tracer needs. Everything else lives in a module or behind `internals`.
+/// surface a tracer needs. Everything else lives in a module.
 #[test]
 fn the_crate_root_exports_at_most_25_names() {
     let lib = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs"))
@@ -204,7 +204,7 @@ fn the_crate_root_exports_at_most_25_names() {
     let mut names = BTreeSet::new();
     let mut in_use = false;
     for line in lib.lines() {
-        let line = line.trim();
+        // Top-level re-exports only (not those inside a module body such as `__bench`).
         if line.starts_with("pub use ") {
             in_use = true;
         }
@@ -228,23 +228,42 @@ fn the_crate_root_exports_at_most_25_names() {
     assert!(names.contains("IrradianceCache") && names.contains("StratifiedSampler"));
 }
 
-/// The names that exist only with the `internals` feature: the modules `internal_modules!`
-/// declares in src/lib.rs, and the internal parts of `sampler`.
-fn internal_names() -> Vec<String> {
-    let lib = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs"))
-        .expect("src/lib.rs");
-    let start = lib
-        .find("internal_modules!(")
-        .expect("the internal modules")
-        + 18;
-    let end = start + lib[start..].find(')').expect("closing parenthesis");
-    let mut names: Vec<String> = lib[start..end]
-        .split(',')
-        .map(|m| m.trim().to_owned())
-        .filter(|m| !m.is_empty())
-        .collect();
-    names.extend(["hessian", "rng", "FixedSampler"].map(String::from));
-    names
+/// The crate's mechanics sit behind at most one hidden module, `__bench`, and only the
+/// benches reach it: tests and examples compile against the crate as users get it (there is
+/// no `internals` feature to open a back door).
+#[test]
+fn only_the_benches_reach_the_hidden_module() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let lib = fs::read_to_string(root.join("src/lib.rs")).expect("src/lib.rs");
+    let hidden = lib.matches("#[doc(hidden)]\npub mod ").count();
+    assert!(hidden <= 1, "{hidden} hidden modules in src/lib.rs");
+    let manifest = fs::read_to_string(root.join("Cargo.toml")).expect("Cargo.toml");
+    assert!(
+        !manifest.contains("internals"),
+        "an `internals` feature in Cargo.toml"
+    );
+    let mut files = Vec::new();
+    let mut stack = vec![root.join("tests"), root.join("examples")];
+    while let Some(dir) = stack.pop() {
+        for entry in fs::read_dir(&dir).expect("a directory").flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                files.push(path);
+            }
+        }
+    }
+    assert!(files.len() > 10, "{} files", files.len());
+    let this = root.join("tests/module_graph.rs");
+    for file in files.into_iter().filter(|f| *f != this) {
+        let text = fs::read_to_string(&file).expect("readable");
+        assert!(
+            !crate_path_segments(&text).contains("__bench"),
+            "{} uses the hidden module",
+            file.display()
+        );
+    }
 }
 
 /// The path segments of every `use irradiance_cache…;` statement and every
@@ -278,55 +297,15 @@ fn crate_path_segments(text: &str) -> BTreeSet<String> {
     segments
 }
 
-/// The example tracer stands for an outside renderer: it compiles with the `internals`
-/// feature (examples get the dev-dependencies), so this test keeps it on the public API.
 #[test]
-fn the_examples_use_only_the_public_api() {
-    let internal = internal_names();
-    assert!(internal.len() > 5, "{internal:?}");
-    let mut files = Vec::new();
-    let mut stack = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")];
-    while let Some(dir) = stack.pop() {
-        for entry in fs::read_dir(&dir).expect("examples/").flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "rs") {
-                files.push(path);
-            }
-        }
-    }
-    assert!(files.len() > 10, "{} example files", files.len());
-    for file in files {
-        let text = fs::read_to_string(&file).expect("readable");
-        let segments = crate_path_segments(&text);
-        for name in &internal {
-            assert!(
-                !segments.contains(name),
-                "{} uses the internal `{name}`",
-                file.display()
-            );
-        }
-    }
-}
-
-#[test]
-fn internal_paths_are_found_in_any_import_form() {
+fn hidden_paths_are_found_in_any_import_form() {
     for text in [
-        "use irradiance_cache::geometry::tangent_frame;",
-        "use irradiance_cache::sampler::{Pcg32, rng::mix64};",
-        "use irradiance_cache::{\n    CacheMode, index::BruteForce,\n};",
-        "let x = irradiance_cache::sampler::FixedSampler::new(e);",
+        "use irradiance_cache::__bench::RecordStore;",
+        "use irradiance_cache::{\n    CacheMode, __bench::BruteForce,\n};",
+        "let x = irradiance_cache::__bench::record_id(3);",
     ] {
-        let segments = crate_path_segments(text);
-        assert!(
-            internal_names().iter().any(|n| segments.contains(n)),
-            "{text}: {segments:?}"
-        );
+        assert!(crate_path_segments(text).contains("__bench"), "{text}");
     }
     let public = crate_path_segments("use irradiance_cache::sampler::{Pcg32, mix64};");
-    assert!(
-        internal_names().iter().all(|n| !public.contains(n)),
-        "{public:?}"
-    );
+    assert!(!public.contains("__bench"), "{public:?}");
 }

@@ -10,12 +10,12 @@
 #[path = "../examples/render/tracer/mod.rs"]
 mod tracer;
 
-use irradiance_cache::config::{ErrorControl, Ward, Weighting};
+use irradiance_cache::config::{ErrorControl, Ward, WeightFunction, Weighting};
 use irradiance_cache::glam::{DVec3, Vec2, Vec3};
 use irradiance_cache::passes::{PixelOrder, pixel_order};
 use irradiance_cache::record::Record;
-use irradiance_cache::sampler::hessian::occlusion_derivatives;
-use irradiance_cache::sampler::rng::mix64;
+use irradiance_cache::sampler::mix64;
+use irradiance_cache::sampler::occlusion_derivatives;
 use irradiance_cache::sampler::{HemisphereGrid, Pcg32, TangentHessian};
 use irradiance_cache::{
     Aabb, CacheMode, HemisphereEstimate, HemisphereSampler, IrradianceCache, QueryPoint, RayCaster,
@@ -102,16 +102,20 @@ fn extrapolation_bound(cache: &IrradianceCache, point: &QueryPoint, accuracy: f3
     let weighting = cache.config().weighting;
     let sine = max_normal_sine(&weighting, accuracy);
     let a = f64::from(accuracy);
-    cache.with_store(|store| {
-        let contributions = store.contributions(point, accuracy, &weighting);
-        assert!(!contributions.is_empty(), "an answered lookup has records");
-        contributions.iter().fold(DVec3::ZERO, |bound, &(id, _)| {
-            let r = store.get(id).expect("contributions name records");
-            let rotational =
-                DVec3::from_array(r.rotational_gradient.map(|g| g.as_dvec3().length()));
-            let translational = a * allowed_change(r.irradiance);
-            bound.max(r.irradiance.as_dvec3() + translational + sine * rotational)
+    // The contributing records: a positive, finite weight at the point.
+    let records = cache.records();
+    let contributions: Vec<_> = records
+        .iter()
+        .filter(|r| {
+            let w = weighting.weight(r, point, accuracy);
+            w > 0.0 && w.is_finite()
         })
+        .collect();
+    assert!(!contributions.is_empty(), "an answered lookup has records");
+    contributions.iter().fold(DVec3::ZERO, |bound, r| {
+        let rotational = DVec3::from_array(r.rotational_gradient.map(|g| g.as_dvec3().length()));
+        let translational = a * allowed_change(r.irradiance);
+        bound.max(r.irradiance.as_dvec3() + translational + sine * rotational)
     })
 }
 
@@ -120,7 +124,7 @@ fn extrapolation_bound(cache: &IrradianceCache, point: &QueryPoint, accuracy: f3
 /// [`check_bounded`].
 fn check_lookup_at(cache: &IrradianceCache, query: &QueryPoint, position: Vec3, accuracy: f32) {
     let near = QueryPoint { position, ..*query };
-    if let Some(i) = cache.lookup_point(&near, accuracy).unwrap() {
+    if let Some(i) = cache.lookup_with_accuracy(&near, accuracy).unwrap() {
         check_bounded(cache, &near, accuracy, i.irradiance);
     }
 }
@@ -265,8 +269,8 @@ fn render_ic(scene: &Scene, camera: &Camera, settings: &RenderSettings) -> IcRen
             outcome.expect("first-pass query");
         }
     }
-    cache.set_mode(CacheMode::ReadOnly);
-    let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
+    cache.set_mode(CacheMode::InterpolateAndSample);
+    let accuracy = cache.lookup_accuracy(CacheMode::InterpolateAndSample);
     let shaded: Vec<_> = (0..w * h)
         .into_par_iter()
         .map_init(sampler, |sampler, i| {
@@ -571,7 +575,7 @@ fn analytic_run(
         .iter()
         .map(|p| {
             let e = cache
-                .lookup_point(p, accuracy)
+                .lookup_with_accuracy(p, accuracy)
                 .unwrap()
                 .map(|i| i.irradiance);
             if let Some(e) = e {
@@ -690,9 +694,9 @@ fn coincident_records_stay_finite() {
             assert!(records.iter().all(|r| r.radius == records[0].radius));
             let elliptical = control == ErrorControl::Hessian;
             assert_eq!(records[0].anisotropy.is_some(), elliptical);
-            let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
+            let accuracy = cache.lookup_accuracy(CacheMode::InterpolateAndSample);
             let at = cache
-                .lookup_point(&point, accuracy)
+                .lookup_with_accuracy(&point, accuracy)
                 .unwrap()
                 .expect("covered");
             assert_eq!(at.records_used, 500);
@@ -706,7 +710,7 @@ fn coincident_records_stay_finite() {
                     ..point
                 };
                 let i = cache
-                    .lookup_point(&near, accuracy)
+                    .lookup_with_accuracy(&near, accuracy)
                     .unwrap()
                     .expect("inside the footprint");
                 check_bounded(&cache, &near, accuracy, i.irradiance);
@@ -766,7 +770,7 @@ fn grazing_normals_are_refused_or_bounded() {
         cache
             .insert(&record_point, &estimate)
             .expect("valid insert");
-        let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
+        let accuracy = cache.lookup_accuracy(CacheMode::InterpolateAndSample);
         let limit = max_normal_sine(&weighting, accuracy).asin() as f32;
         for tilt in tilts {
             for azimuth in [0.0_f32, 1.0, 2.5] {
@@ -776,7 +780,7 @@ fn grazing_normals_are_refused_or_bounded() {
                     normal,
                     ..record_point
                 };
-                match cache.lookup_point(&q, accuracy).unwrap() {
+                match cache.lookup_with_accuracy(&q, accuracy).unwrap() {
                     Some(i) => {
                         assert!(tilt < limit * 1.001, "{weighting:?}: weight at {tilt} rad");
                         check_bounded(&cache, &q, accuracy, i.irradiance);
@@ -997,7 +1001,7 @@ fn without_the_clamp_extrapolation_leaves_the_bound() {
         (8, 25),
         ErrorControl::SplitSphere,
     );
-    let accuracy = cache.lookup_accuracy(CacheMode::ReadOnly);
+    let accuracy = cache.lookup_accuracy(CacheMode::InterpolateAndSample);
     let (mut broken, mut worst) = (0, 0.0_f64);
     for i in 0..40 {
         // Towards the wall x = 0, down to 1 mm from it.
@@ -1016,7 +1020,7 @@ fn without_the_clamp_extrapolation_leaves_the_bound() {
                 position: r.position + direction * (0.99 * accuracy * r.radius),
                 ..QueryPoint::new(r.position, r.normal)
             };
-            if let Some(i) = cache.lookup_point(&p, accuracy).unwrap() {
+            if let Some(i) = cache.lookup_with_accuracy(&p, accuracy).unwrap() {
                 let bound = extrapolation_bound(&cache, &p, accuracy);
                 worst = worst.max((i.irradiance.as_dvec3() / bound).max_element());
             }

@@ -5,12 +5,9 @@ mod common;
 
 use std::collections::BTreeMap;
 use std::fs;
-use std::io::{self, Write};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::path::PathBuf;
 
-use common::{clustered_point, estimate, plain_record, surface_point};
+use common::{clustered_point, crc32c, estimate, plain_record, surface_point};
 use irradiance_cache::config::{
     DistanceMeasure, HatProduct, SpacingLimits, TabellionLamorlette, Ward, Weighting,
 };
@@ -19,7 +16,6 @@ use irradiance_cache::persist::{
     self, CacheFile, Fingerprint, HEADER_LEN, MAX_RECORDS, PersistError, UserFingerprint,
 };
 use irradiance_cache::record::{GradientTerms, Record};
-use irradiance_cache::spacing::reclamp;
 use irradiance_cache::{Aabb, CacheBuilder, HemisphereEstimate, IrradianceCache, QueryPoint};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -37,6 +33,31 @@ fn builder() -> CacheBuilder {
 
 fn cache() -> IrradianceCache {
     builder().build().unwrap()
+}
+
+/// `cache`'s records with its fingerprint, as [`persist::save`] writes them.
+fn snapshot(cache: &IrradianceCache) -> CacheFile {
+    CacheFile {
+        fingerprint: Fingerprint::of(cache, USER),
+        records: cache.records(),
+    }
+}
+
+/// What neighbor clamping does to a record whose R shrinks to `radius_unclamped`: R' and
+/// the gradient scale min(1, R/R') re-derived (docs/design.md, step 5).
+fn reclamp(record: &mut Record, radius_unclamped: f32) {
+    let scale = |r: &Record| (r.radius_unclamped / r.radius).min(1.0);
+    let old_scale = scale(record);
+    record.radius_unclamped = radius_unclamped;
+    record.radius = radius_unclamped.clamp(record.radius_min, record.radius_max);
+    let ratio = if old_scale > 0.0 {
+        scale(record) / old_scale
+    } else {
+        0.0
+    };
+    if ratio < 1.0 {
+        record.translational_gradient = record.translational_gradient.map(|g| g * ratio);
+    }
 }
 
 /// Every field of a record as bits, so comparisons see −0.0 and infinities exactly.
@@ -529,7 +550,7 @@ fn header_claiming(count: u64) -> Vec<u8> {
     let mut bytes = encode(&file);
     bytes.truncate(HEADER_LEN);
     bytes[72..80].copy_from_slice(&count.to_le_bytes());
-    let checksum = persist::crc32c(&bytes[..80]);
+    let checksum = crc32c(&bytes[..80]);
     bytes[80..84].copy_from_slice(&checksum.to_le_bytes());
     bytes
 }
@@ -567,7 +588,7 @@ fn huge_declared_record_counts_allocate_nothing_ahead() {
     let (cache, mut bytes) = filled(4);
     let count = cache.len() as u64 + 2;
     bytes[72..80].copy_from_slice(&count.to_le_bytes());
-    let checksum = persist::crc32c(&bytes[..80]);
+    let checksum = crc32c(&bytes[..80]);
     bytes[80..84].copy_from_slice(&checksum.to_le_bytes());
     assert!(matches!(
         persist::read_from(bytes.as_slice()),
@@ -618,138 +639,7 @@ fn foreign_and_future_files_are_named() {
     ));
 }
 
-// ---------------------------------------------------------------------------------------
-// Atomic saves
-
-/// A writer that fails once it has taken `left` bytes, like a full disk.
-struct FailAfter<W> {
-    inner: W,
-    left: usize,
-}
-
-impl<W: Write> Write for FailAfter<W> {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        if self.left == 0 {
-            return Err(io::Error::other("disk full (simulated)"));
-        }
-        let n = self.inner.write(&buf[..buf.len().min(self.left)])?;
-        self.left -= n;
-        Ok(n)
-    }
-
-    fn flush(&mut self) -> io::Result<()> {
-        self.inner.flush()
-    }
-}
-
-fn saved_file(dir: &TempDir) -> (PathBuf, Vec<u8>, CacheFile) {
-    let path = dir.file("cache.irc");
-    let (old, _) = filled(10);
-    persist::save(&old, &path, USER).unwrap();
-    let (new, _) = filled(30);
-    (
-        path.clone(),
-        fs::read(&path).unwrap(),
-        CacheFile::snapshot(&new, USER),
-    )
-}
-
-#[test]
-fn a_failing_write_keeps_the_previous_file() {
-    let dir = TempDir::new("failing");
-    let (path, old, new) = saved_file(&dir);
-    for left in [0, 1, 100, HEADER_LEN + 500, new.encoded_len() as usize - 1] {
-        let result =
-            persist::replace_atomically(&path, |out| new.write_to(FailAfter { inner: out, left }));
-        assert!(matches!(result, Err(PersistError::Io(_))), "{left}");
-        assert_eq!(fs::read(&path).unwrap(), old, "{left}");
-        assert_eq!(dir.entries(), ["cache.irc"], "temporary file left behind");
-    }
-    // A file that fails validation is refused before a byte is written.
-    let mut invalid = new.clone();
-    invalid.records[3].normal = Vec3::ZERO;
-    assert!(matches!(
-        invalid.save(&path),
-        Err(PersistError::InvalidRecord { index: 3, .. })
-    ));
-    assert_eq!(fs::read(&path).unwrap(), old);
-    assert_eq!(dir.entries(), ["cache.irc"]);
-    // The next save goes through.
-    new.save(&path).unwrap();
-    assert_eq!(fs::read(&path).unwrap(), encode(&new));
-    assert_eq!(dir.entries(), ["cache.irc"]);
-}
-
-#[test]
-fn a_panic_during_the_save_keeps_the_previous_file() {
-    let dir = TempDir::new("panic");
-    let (path, old, _) = saved_file(&dir);
-    let outcome = std::panic::catch_unwind(|| {
-        persist::replace_atomically(&path, |out| {
-            out.write_all(&[0xAB; 10_000])?;
-            panic!("simulated crash between write and rename");
-        })
-    });
-    assert!(outcome.is_err());
-    assert_eq!(fs::read(&path).unwrap(), old);
-    assert_eq!(dir.entries(), ["cache.irc"], "temporary file left behind");
-}
-
-const KILLED_SAVE_DIR: &str = "IRRADIANCE_CACHE_TEST_KILLED_SAVE_DIR";
-
-/// The child of `a_killed_save_keeps_the_previous_file`: writes a partial file, says so, and
-/// waits to be killed before the rename.
-fn save_until_killed(dir: &Path) -> ! {
-    let _ = persist::replace_atomically(dir.join("cache.irc"), |out| {
-        out.write_all(&[0xAB; 10_000])?;
-        out.flush()?;
-        fs::write(dir.join("ready"), b"")?;
-        std::thread::sleep(Duration::from_secs(60));
-        std::process::exit(3);
-    });
-    std::process::exit(2);
-}
-
-#[test]
-fn a_killed_save_keeps_the_previous_file() {
-    if let Some(dir) = std::env::var_os(KILLED_SAVE_DIR) {
-        save_until_killed(Path::new(&dir));
-    }
-    let dir = TempDir::new("killed");
-    let (path, old, new) = saved_file(&dir);
-    let mut child = Command::new(std::env::current_exe().unwrap())
-        .args(["a_killed_save_keeps_the_previous_file", "--exact"])
-        .env(KILLED_SAVE_DIR, &dir.0)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while !dir.file("ready").exists() {
-        if let Some(status) = child.try_wait().unwrap() {
-            panic!("the saving process ended by itself: {status}");
-        }
-        assert!(
-            Instant::now() < deadline,
-            "the saving process never got ready"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-
-    assert_eq!(fs::read(&path).unwrap(), old);
-    assert!(persist::read_file(&path).is_ok());
-    // The partial temporary file stays behind; nothing reads it, and saving still works.
-    let leftovers: Vec<String> = dir
-        .entries()
-        .into_iter()
-        .filter(|name| name.ends_with(".tmp"))
-        .collect();
-    assert_eq!(leftovers.len(), 1, "{:?}", dir.entries());
-    new.save(&path).unwrap();
-    assert_eq!(fs::read(&path).unwrap(), encode(&new));
-}
+// Atomic saves: unit tests in src/persist/atomic.rs.
 
 // ---------------------------------------------------------------------------------------
 // Merging
@@ -772,7 +662,7 @@ fn farm(machines: usize) -> (CacheFile, Vec<CacheFile>) {
     for (point, estimate) in &base_inputs {
         base_cache.insert(point, estimate).unwrap();
     }
-    let base = CacheFile::snapshot(&base_cache, USER);
+    let base = snapshot(&base_cache);
     let files = (0..machines)
         .map(|_| {
             let machine = farm_builder().build().unwrap();
@@ -790,7 +680,7 @@ fn farm(machines: usize) -> (CacheFile, Vec<CacheFile>) {
                 };
                 machine.insert(&point, &close).unwrap();
             }
-            CacheFile::snapshot(&machine, USER)
+            snapshot(&machine)
         })
         .collect();
     (base, files)
@@ -948,7 +838,7 @@ proptest! {
                 let mut copy = *original;
                 // A factor ≥ 0.5 keeps the original R.
                 if shrink[f] < 0.5 {
-                    reclamp(&mut copy, original.radius_unclamped * shrink[f], true);
+                    reclamp(&mut copy, original.radius_unclamped * shrink[f]);
                 }
                 if copy.radius_unclamped < best.radius_unclamped {
                     best = copy;

@@ -4,10 +4,10 @@ mod common;
 
 use common::{check_invariants, clustered_point, estimate, surface_point};
 use irradiance_cache::config::{ErrorControl, HatProduct, SpacingLimits, Ward, Weighting};
-use irradiance_cache::geometry::tangent_frame;
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::record::Record;
 use irradiance_cache::sampler::TangentHessian;
+use irradiance_cache::sampler::tangent_frame;
 use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
 use proptest::collection::vec;
 use proptest::prelude::*;

@@ -1,12 +1,12 @@
 //! Synthetic record sets shaped like a real cache, shared by the benchmarks.
 #![allow(dead_code)]
 
+use irradiance_cache::__bench::RecordIndex;
+use irradiance_cache::__bench::RecordStore;
 use irradiance_cache::config::{WeightFunction, Weighting};
 use irradiance_cache::glam::Vec3;
-use irradiance_cache::index::RecordIndex;
 use irradiance_cache::record::Record;
 use irradiance_cache::sampler::Pcg32;
-use irradiance_cache::store::RecordStore;
 use irradiance_cache::{Aabb, QueryPoint};
 
 /// A 10 × 10 × 10 room: six walls plus two inner slabs, so records lie on surfaces.

@@ -521,9 +521,11 @@ fn settings_from(args: &Args, scene: &Scene) -> Result<RenderSettings, String> {
         second_pass_multiplier: c.second_pass_multiplier,
         weighting: c.weighting,
         gradients: c.gradients,
-        spacing: c.spacing,
+        spacing: irradiance_cache::config::SpacingConfig {
+            brightness: c.brightness_spacing,
+            ..c.spacing
+        },
         contrast_threshold: c.contrast_threshold,
-        brightness_spacing: c.brightness_spacing,
     }
     .validate()
     .map_err(|e| format!("invalid cache configuration: {e}"))?;
@@ -769,7 +771,7 @@ fn summarize(
             100.0 * st.hit_rate(),
             st.misses,
             st.inserts,
-            st.sampled_only,
+            st.sampled_not_inserted,
             st.redundant_samples,
             st.neighbor_clamps,
             st.reclamps,

@@ -10,6 +10,8 @@
 //! An index only proposes candidates; the weight function decides. Tests and benchmarks
 //! check that every index yields the same contributing records.
 
+#[cfg(test)]
+mod against_brute_force;
 mod brute_force;
 mod octree;
 mod single_reference;

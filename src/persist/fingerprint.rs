@@ -3,10 +3,8 @@
 use std::fmt;
 
 use crate::cache::IrradianceCache;
-use crate::config::CacheConfig;
+use crate::config::{CacheConfig, DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
 use crate::geometry::Aabb;
-use crate::index::RecordIndex;
-use crate::spacing::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
 use crate::weight::{HatProduct, TabellionLamorlette, Ward, WeightFunction, Weighting};
 
 /// The parameters that shape a cache's records, stored in every cache file so that a stale
@@ -16,7 +14,7 @@ use crate::weight::{HatProduct, TabellionLamorlette, Ward, WeightFunction, Weigh
 /// * the accuracy a: neighbor clamping compares footprints a·R';
 /// * the weight function: its support radius decides which records clamp each other, and
 ///   lookups interpolate the records with it;
-/// * every insertion heuristic ([`SpacingConfig`]);
+/// * every insertion heuristic ([`SpacingConfig`], brightness spacing aside);
 /// * the scene bounds: world-space limits are fractions of the scene size;
 /// * renderer-side parameters the cache cannot see, such as the hemisphere sampler's cell
 ///   counts and seed, which the caller folds into `user` (see [`UserFingerprint`]).
@@ -33,7 +31,7 @@ pub struct Fingerprint {
     pub accuracy: f32,
     /// The weight function and its parameters.
     pub weight: WeightId,
-    /// The insertion heuristics.
+    /// The insertion heuristics (`brightness` always `None`).
     pub spacing: SpacingConfig,
     /// The scene bounds.
     pub bounds: Aabb,
@@ -43,10 +41,9 @@ pub struct Fingerprint {
 
 impl Fingerprint {
     /// The fingerprint of `cache`'s configuration, with the caller's `user` part.
-    pub fn of<W, I>(cache: &IrradianceCache<W, I>, user: u64) -> Self
+    pub fn of<W>(cache: &IrradianceCache<W>, user: u64) -> Self
     where
         W: WeightFunction + WeightFingerprint,
-        I: RecordIndex,
     {
         Self::from_config(cache.config(), cache.scene_bounds(), user)
     }
@@ -60,7 +57,10 @@ impl Fingerprint {
         Self {
             accuracy: config.accuracy,
             weight: config.weighting.weight_id(),
-            spacing: config.spacing,
+            spacing: SpacingConfig {
+                brightness: None,
+                ..config.spacing
+            },
             bounds,
             user,
         }

@@ -3,9 +3,9 @@
 
 use glam::Vec3;
 
+use crate::config::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
 use crate::geometry::Aabb;
 use crate::record::{Anisotropy, Gradient, Record};
-use crate::spacing::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
 
 use super::error::PersistError;
 use super::fingerprint::{Fingerprint, WeightId};
@@ -137,6 +137,7 @@ pub(super) fn decode_header_fields(bytes: &[u8]) -> Result<Header, PersistError>
         limits,
         gradient_scaling: switches & SWITCH_GRADIENT_SCALING != 0,
         neighbor_clamping: switches & SWITCH_NEIGHBOR_CLAMPING != 0,
+        brightness: None,
     };
     // Not `Aabb::new`, which would silently reorder the corners.
     let bounds = Aabb {

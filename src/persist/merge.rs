@@ -36,8 +36,8 @@ pub struct MergeReport {
 ///   independently, which re-derives R' and, with gradient scaling, rescales the
 ///   translational gradient by min(1, R/R').
 /// * **Smallest R wins.** Of the copies, the one with the smallest R is kept, whole: its R'
-///   and translational gradient were derived from that R by the same
-///   [`Record::reclamp`](crate::record::Record::reclamp) that made them, so the record stays consistent. Every
+///   and translational gradient were derived from that R by the same re-clamp that made
+///   them, so the record stays consistent. Every
 ///   bound neighbor clamping put on R is a triangle inequality over real ray lengths, so the
 ///   smallest R is the best-informed one. Copies with the same R are ordered by all their
 ///   bits, so the choice never depends on the input order.

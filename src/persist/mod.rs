@@ -12,9 +12,10 @@
 //! * [`merge`] — many machines' files into one, deterministically;
 //! * `replace_atomically` — the temporary-file-and-rename primitive [`save`] uses.
 //!
-//! The free functions are the one way to save and load a cache; a [`CacheFile`] is the file
-//! in memory, for merging or inspecting records ([`save`] is
-//! `CacheFile::snapshot(cache, user).save(path)`, nothing more).
+//! The free functions are the one way to save, write and load a cache; a [`CacheFile`] is
+//! the file in memory (read, merged or built from records), with its own
+//! [`save`](CacheFile::save), [`write_to`](CacheFile::write_to) and
+//! [`insert_into`](CacheFile::insert_into).
 //!
 //! ```
 //! use irradiance_cache::persist::{self, PersistError, UserFingerprint};
@@ -61,23 +62,14 @@ use std::path::Path;
 
 use crate::cache::IrradianceCache;
 use crate::error::CacheError;
-use crate::index::RecordIndex;
 use crate::record::Record;
 use crate::weight::WeightFunction;
 
-#[cfg(feature = "internals")]
-pub use atomic::replace_atomically;
-#[cfg(not(feature = "internals"))]
 use atomic::replace_atomically;
-#[cfg(feature = "internals")]
-pub use checksum::crc32c;
 pub use error::PersistError;
 pub use fingerprint::{Fingerprint, UserFingerprint, WeightFingerprint, WeightId};
-pub use format::{FORMAT_VERSION, Header, MAX_RECORDS};
-#[cfg(feature = "internals")]
-pub use format::{HEADER_LEN, MAGIC, RECORD_LEN, TRAILER_LEN};
-#[cfg(not(feature = "internals"))]
-use format::{HEADER_LEN, RECORD_LEN, TRAILER_LEN};
+pub use format::{FORMAT_VERSION, HEADER_LEN, Header, MAX_RECORDS};
+use format::{RECORD_LEN, TRAILER_LEN};
 pub use merge::{MergeReport, merge};
 
 /// Buffer size for reading files.
@@ -104,10 +96,9 @@ pub struct LoadReport {
 
 impl CacheFile {
     /// A copy of `cache`'s records with its fingerprint (`user`: see [`Fingerprint`]).
-    pub fn snapshot<W, I>(cache: &IrradianceCache<W, I>, user: u64) -> Self
+    fn snapshot<W>(cache: &IrradianceCache<W>, user: u64) -> Self
     where
         W: WeightFunction + WeightFingerprint,
-        I: RecordIndex,
     {
         Self {
             fingerprint: Fingerprint::of(cache, user),
@@ -150,14 +141,13 @@ impl CacheFile {
     /// # Errors
     /// [`PersistError::FingerprintMismatch`] for a stale file,
     /// [`PersistError::InvalidRecord`], [`PersistError::Insert`] when the cache is full.
-    pub fn insert_into<W, I>(
+    pub fn insert_into<W>(
         &self,
-        cache: &IrradianceCache<W, I>,
+        cache: &IrradianceCache<W>,
         user: u64,
     ) -> Result<LoadReport, PersistError>
     where
         W: WeightFunction + WeightFingerprint,
-        I: RecordIndex,
     {
         check_fingerprint(&Fingerprint::of(cache, user), &self.fingerprint)?;
         stream::validate_records(&self.records)?;
@@ -185,14 +175,13 @@ impl CacheFile {
 ///
 /// # Errors
 /// As [`CacheFile::save`].
-pub fn save<W, I>(
-    cache: &IrradianceCache<W, I>,
+pub fn save<W>(
+    cache: &IrradianceCache<W>,
     path: impl AsRef<Path>,
     user: u64,
 ) -> Result<(), PersistError>
 where
     W: WeightFunction + WeightFingerprint,
-    I: RecordIndex,
 {
     CacheFile::snapshot(cache, user).save(path)
 }
@@ -201,14 +190,13 @@ where
 ///
 /// # Errors
 /// As [`CacheFile::write_to`].
-pub fn write_to<W, I>(
-    cache: &IrradianceCache<W, I>,
+pub fn write_to<W>(
+    cache: &IrradianceCache<W>,
     out: impl Write,
     user: u64,
 ) -> Result<(), PersistError>
 where
     W: WeightFunction + WeightFingerprint,
-    I: RecordIndex,
 {
     CacheFile::snapshot(cache, user).write_to(out)
 }
@@ -257,14 +245,13 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<CacheFile, PersistError> {
 ///
 /// # Errors
 /// As [`read_file`] and [`CacheFile::insert_into`].
-pub fn load_into<W, I>(
-    cache: &IrradianceCache<W, I>,
+pub fn load_into<W>(
+    cache: &IrradianceCache<W>,
     path: impl AsRef<Path>,
     user: u64,
 ) -> Result<LoadReport, PersistError>
 where
     W: WeightFunction + WeightFingerprint,
-    I: RecordIndex,
 {
     let expected = Fingerprint::of(cache, user);
     let file = read_file_checked(path.as_ref(), |header| {

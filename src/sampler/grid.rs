@@ -209,7 +209,7 @@ impl HemisphereGrid {
     /// 0, escaped). Cells whose direction is not above the point's geometric normal are
     /// marked [`below_surface`](HemisphereCell::below_surface).
     pub fn jitter(&mut self, point: &QueryPoint, rng: &mut Pcg32) {
-        let geometric_normal = point.surface_normal();
+        let geometric_normal = point.geometric_or_shading_normal();
         let (tangent, bitangent) = tangent_frame(point.normal);
         self.origin = point.position;
         self.normal = point.normal;

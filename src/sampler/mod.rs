@@ -6,10 +6,6 @@
 //! stratified sampling with gradients, driven by the renderer's [`RayCaster`].
 
 mod grid;
-#[cfg(feature = "internals")]
-pub mod hessian;
-#[cfg(not(feature = "internals"))]
-#[allow(dead_code)]
 mod hessian;
 mod pool;
 mod stratified;
@@ -22,14 +18,9 @@ pub use crate::geometry::tangent_frame;
 pub use crate::rng::{Pcg32, mix64};
 
 pub use grid::{HemisphereCell, HemisphereGrid};
+pub use hessian::{OcclusionDerivatives, occlusion_derivatives};
 pub use pool::SamplerPool;
 pub use stratified::{RayCaster, SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
-
-/// The seedable generator of the hemisphere jitter (also the first pass's pixel shuffles).
-#[cfg(feature = "internals")]
-pub mod rng {
-    pub use crate::rng::{Pcg32, mix64, point_seed};
-}
 
 use crate::query::QueryPoint;
 
@@ -46,32 +37,5 @@ pub trait HemisphereSampler {
 impl<F: FnMut(&QueryPoint) -> HemisphereEstimate> HemisphereSampler for F {
     fn sample(&mut self, point: &QueryPoint) -> HemisphereEstimate {
         self(point)
-    }
-}
-
-/// A test double: returns the same estimate everywhere and counts its calls.
-#[derive(Clone, Debug)]
-#[cfg(feature = "internals")]
-pub struct FixedSampler {
-    /// The estimate returned for every point.
-    pub estimate: HemisphereEstimate,
-    /// How many times [`HemisphereSampler::sample`] was called.
-    pub calls: u64,
-}
-
-#[cfg(feature = "internals")]
-impl FixedSampler {
-    /// A sampler that always answers `estimate`.
-    #[must_use]
-    pub fn new(estimate: HemisphereEstimate) -> Self {
-        Self { estimate, calls: 0 }
-    }
-}
-
-#[cfg(feature = "internals")]
-impl HemisphereSampler for FixedSampler {
-    fn sample(&mut self, _point: &QueryPoint) -> HemisphereEstimate {
-        self.calls += 1;
-        self.estimate
     }
 }

@@ -303,7 +303,7 @@ impl<C: RayCaster> StratifiedSampler<C> {
         self.grid.origin = origin;
         let caster = &self.caster;
         let diffuse_only = self.params.diffuse_only;
-        let geometric_normal = point.surface_normal();
+        let geometric_normal = point.geometric_or_shading_normal();
         for (i, cell) in self.grid.cells.iter_mut().enumerate() {
             if cell.below_surface {
                 continue;

@@ -153,3 +153,20 @@ pub fn plain_record() -> Record {
         anisotropy: None,
     }
 }
+
+/// CRC-32C (Castagnoli, reflected polynomial 0x82F63B78) of `bytes`, bit by bit: the checksum
+/// cache files carry (docs/file-format.md), for tests that forge files behind valid checksums.
+pub fn crc32c(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 {
+                (crc >> 1) ^ 0x82F6_3B78
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}

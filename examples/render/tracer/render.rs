@@ -6,7 +6,7 @@
 //!   in a [`PixelOrder`], one primary ray through each pixel centre, and queries the cache
 //!   at every hit with a diffuse lobe, in waves of `wave_size` pixels answered by
 //!   [`IrradianceCache::fill_wave`] (deterministic whatever the thread count). The second
-//!   pass renders the image in parallel tiles with the cache in [`CacheMode::ReadOnly`]
+//!   pass renders the image in parallel tiles with the cache in [`CacheMode::InterpolateAndSample`]
 //!   (misses sampled, not stored) or [`CacheMode::InterpolateAndFill`] (misses inserted), both
 //!   at a · `second_pass_multiplier`.
 //! * **One pass**: the image is shaded while the cache fills, in scanline order — waves of
@@ -29,7 +29,7 @@ use irradiance_cache::config::{
 use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::passes::{PixelOrder, pixel_order};
 use irradiance_cache::persist::UserFingerprint;
-use irradiance_cache::query::Static;
+use irradiance_cache::query::NoMotion;
 use irradiance_cache::record::{GradientTerms, Record};
 use irradiance_cache::sampler::{Pcg32, mix64};
 use irradiance_cache::{
@@ -57,7 +57,7 @@ pub enum IntegratorKind {
 /// What the second pass may do with misses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SecondPass {
-    /// [`CacheMode::ReadOnly`]: sample misses, never insert (deterministic, but every miss
+    /// [`CacheMode::InterpolateAndSample`]: sample misses, never insert (deterministic, but every miss
     /// is a full-cost sample thrown away).
     ReadOnly,
     /// [`CacheMode::InterpolateAndFill`]: insert misses (the default).
@@ -72,7 +72,7 @@ pub struct CacheSettings {
     pub second_pass_multiplier: f32,
     /// The contrast rule ([`irradiance_cache::CacheConfig::contrast_threshold`]).
     pub contrast_threshold: Option<f32>,
-    /// Brightness spacing ([`irradiance_cache::CacheConfig::brightness_spacing`]).
+    /// Brightness spacing ([`irradiance_cache::config::SpacingConfig::brightness`]).
     pub brightness_spacing: Option<BrightnessSpacing>,
     pub weighting: Weighting,
     pub gradients: GradientTerms,
@@ -150,7 +150,7 @@ impl Default for CacheSettings {
             accuracy: config.accuracy,
             second_pass_multiplier: config.second_pass_multiplier,
             contrast_threshold: config.contrast_threshold,
-            brightness_spacing: config.brightness_spacing,
+            brightness_spacing: config.spacing.brightness,
             weighting: config.weighting,
             gradients: config.gradients,
             spacing: config.spacing,
@@ -377,9 +377,9 @@ pub fn build_cache(scene: &Scene, settings: &RenderSettings) -> IrradianceCache 
         .accuracy(c.accuracy)
         .second_pass_multiplier(c.second_pass_multiplier)
         .contrast_threshold(c.contrast_threshold)
-        .brightness_spacing(c.brightness_spacing)
         .gradients(c.gradients)
         .spacing(spacing)
+        .brightness_spacing(c.brightness_spacing)
         .weighting(c.weighting)
         .build()
         .expect("invalid cache configuration")
@@ -524,7 +524,7 @@ impl<'a> Renderer<'a> {
         }
         if self.settings.cache.readonly {
             let start = Instant::now();
-            cache.set_mode(CacheMode::ReadOnly);
+            cache.set_mode(CacheMode::InterpolateAndSample);
             self.tiles(&mut output, progress);
             output.timings.image_pass = start.elapsed();
         } else if self.settings.cache.passes >= 2 {
@@ -537,7 +537,7 @@ impl<'a> Renderer<'a> {
 
             let start = Instant::now();
             cache.set_mode(match self.settings.cache.second_pass {
-                SecondPass::ReadOnly => CacheMode::ReadOnly,
+                SecondPass::ReadOnly => CacheMode::InterpolateAndSample,
                 SecondPass::Insert => CacheMode::InterpolateAndFill,
             });
             self.tiles(&mut output, progress);
@@ -639,7 +639,7 @@ impl<'a> Renderer<'a> {
             let outcomes = secondary.fill_wave(wave, || cache.sampler(self.integrator));
             output.cache_errors += outcomes.iter().filter(|o| o.is_err()).count() as u64;
         }
-        secondary.set_mode(CacheMode::ReadOnly);
+        secondary.set_mode(CacheMode::InterpolateAndSample);
         secondary.reset_stats();
         output.timings.overture = start.elapsed();
     }
@@ -690,7 +690,7 @@ impl<'a> Renderer<'a> {
                 q = q.with_time(ray.time);
                 q = match (&self.scene.moving, hit.moving) {
                     (Some(m), true) => m.motion.to_reference(&q),
-                    _ => Static.to_reference(&q),
+                    _ => NoMotion.to_reference(&q),
                 };
             }
             Some(q)

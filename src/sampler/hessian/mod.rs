@@ -153,8 +153,9 @@ impl MeshDerivatives {
 pub struct OcclusionDerivatives {
     /// Occlusion-aware translational gradient of each RGB channel (absolute units).
     pub translational_gradient: [Vec3; 3],
-    /// The Hessian of the *relative* irradiance (see [`relative_values`]) in the tangent
-    /// plane, eigen-decomposed.
+    /// The Hessian of the *relative* irradiance in the tangent plane, eigen-decomposed: of
+    /// the sample values vᵢ = 0.99 · L̄ᵢ/mean(L̄) + 0.01, L̄ the mean of a sample's channels
+    /// (all vᵢ = 1 when every sample is black).
     pub hessian: TangentHessian,
 }
 
@@ -293,16 +294,8 @@ impl Mesh {
     }
 }
 
-/// E, ∇E and H of the grid's mesh for per-cell `values` (one per cell, row-major), each
-/// polygon valued at its farthest vertex. Points are relative to the grid origin, the normal
-/// is the grid's.
-pub fn mesh_derivatives(grid: &HemisphereGrid, values: &[f64]) -> MeshDerivatives {
-    let verts = vertices(grid);
-    mesh_derivatives_at(grid, &verts, &[values], DVec3::ZERO)[0]
-}
-
-/// [`mesh_derivatives`] for several value sets at once (each edge's derivatives are computed
-/// once), with the receiver moved by `offset`.
+/// E, ∇E and H of the grid's mesh for several per-cell value sets at once (each edge's
+/// derivatives are computed once), with the receiver moved by `offset`.
 fn mesh_derivatives_at(
     grid: &HemisphereGrid,
     verts: &[DVec3],
@@ -392,7 +385,13 @@ pub fn tangent_hessian(hessian: &DMat3, tangent: Vec3, bitangent: Vec3) -> Tange
 }
 
 /// The occlusion-aware translational gradient (per channel, absolute) and the Hessian of the
-/// relative irradiance, from a traced grid.
+/// relative irradiance from a traced grid (Schwarzhaupt, Jensen & Jarosz 2012): the hit
+/// points joined into a mesh over the hemisphere, each triangle valued at its farthest
+/// vertex, differentiated with Lambert's contour formula (docs/sampler.md). What
+/// [`StratifiedSampler`](crate::StratifiedSampler) reports with
+/// [`StratifiedParams::hessian`](crate::StratifiedParams::hessian), for a tracer that fills
+/// its own [`HemisphereGrid`]. Both are zero when every ray escaped; non-finite results are
+/// reported as zero.
 pub fn occlusion_derivatives(grid: &HemisphereGrid) -> OcclusionDerivatives {
     let (t, b, _) = grid.frame();
     // Every ray escaped: everything the point sees is infinitely far, and translating the
@@ -435,117 +434,4 @@ pub fn occlusion_derivatives(grid: &HemisphereGrid) -> OcclusionDerivatives {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::query::QueryPoint;
-    use crate::sampler::Pcg32;
-
-    fn numeric_edge(r0: DVec3, r1: DVec3, n: DVec3, x: DVec3) -> f64 {
-        EdgeDerivatives::new(r0 - x, r1 - x, n).value
-    }
-
-    #[test]
-    fn edge_value_is_lamberts_term() {
-        let (r0, r1, n) = (
-            DVec3::new(1.0, 0.0, 1.0),
-            DVec3::new(0.0, 1.0, 1.0),
-            DVec3::Z,
-        );
-        let theta = r0.normalize().dot(r1.normalize()).acos();
-        let lambert = theta * n.dot(r0.cross(r1).normalize());
-        assert!((EdgeDerivatives::new(r0, r1, n).value - lambert).abs() < 1e-12);
-    }
-
-    #[test]
-    fn edge_derivatives_match_finite_differences() {
-        let mut rng = Pcg32::new(3, 3);
-        let mut r = || f64::from(rng.next_f32()) * 2.0 - 1.0;
-        for _ in 0..200 {
-            let r0 = DVec3::new(r(), r(), 0.2 + r().abs());
-            let r1 = DVec3::new(r(), r(), 0.2 + r().abs());
-            let n = DVec3::new(0.2 * r(), 0.2 * r(), 1.0).normalize();
-            let d = EdgeDerivatives::new(r0, r1, n);
-            let h = 1e-5;
-            for axis in 0..3 {
-                let mut dx = DVec3::ZERO;
-                dx[axis] = h;
-                let fd = (numeric_edge(r0, r1, n, dx) - numeric_edge(r0, r1, n, -dx)) / (2.0 * h);
-                assert!(
-                    (fd - d.gradient[axis]).abs() < 1e-6 * (1.0 + fd.abs()),
-                    "grad {axis}: {fd} vs {}",
-                    d.gradient[axis]
-                );
-                let fd_grad = (EdgeDerivatives::new(r0 - dx, r1 - dx, n).gradient
-                    - EdgeDerivatives::new(r0 + dx, r1 + dx, n).gradient)
-                    / (2.0 * h);
-                let column = d.hessian.col(axis);
-                assert!(
-                    (fd_grad - column).length() < 1e-5 * (1.0 + column.length()),
-                    "hessian column {axis}: {fd_grad:?} vs {column:?}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn mesh_of_a_dome_covers_the_hemisphere_up_to_its_border() {
-        // Unit dome, radiance 1: E of the mesh is π minus the uncovered ring below the last
-        // band (projected solid angle ≈ π/(2M) or less), and positive: the orientation is right.
-        let mut grid = HemisphereGrid::new(16, 48).unwrap();
-        let mut rng = Pcg32::new(1, 2);
-        grid.jitter(&QueryPoint::new(Vec3::ZERO, Vec3::Z), &mut rng);
-        for c in grid.cells_mut() {
-            c.distance = 1.0;
-            c.radiance = Vec3::ONE;
-        }
-        let values = vec![1.0; grid.cells().len()];
-        let e = mesh_derivatives(&grid, &values).value;
-        let pi = std::f64::consts::PI;
-        assert!(e > pi * (1.0 - 1.0 / 16.0) && e < pi, "{e}");
-    }
-
-    #[test]
-    fn mesh_derivatives_match_finite_differences_of_the_mesh() {
-        // A room-like hemisphere: distances and values vary per cell.
-        let mut grid = HemisphereGrid::new(8, 24).unwrap();
-        let mut rng = Pcg32::new(9, 9);
-        grid.jitter(&QueryPoint::new(Vec3::ZERO, Vec3::Z), &mut rng);
-        let mut values = Vec::new();
-        for c in grid.cells_mut() {
-            c.distance = 0.5 + 2.0 * rng.next_f32();
-            values.push(f64::from(rng.next_f32()));
-        }
-        let verts = vertices(&grid);
-        let at = |x: DVec3| mesh_derivatives_at(&grid, &verts, &[&values], x)[0];
-        let d = at(DVec3::ZERO);
-        let h = 1e-5;
-        for axis in 0..2 {
-            let mut dx = DVec3::ZERO;
-            dx[axis] = h;
-            let fd = (at(dx).value - at(-dx).value) / (2.0 * h);
-            assert!(
-                (fd - d.gradient[axis]).abs() < 1e-6,
-                "{fd} vs {}",
-                d.gradient[axis]
-            );
-            let fd_grad = (at(dx).gradient - at(-dx).gradient) / (2.0 * h);
-            assert!((fd_grad - d.hessian.col(axis)).length() < 1e-4 * (1.0 + fd_grad.length()));
-        }
-    }
-
-    #[test]
-    fn tangent_eigen_decomposition() {
-        let h = DMat3::from_cols(
-            DVec3::new(3.0, 1.0, 0.0),
-            DVec3::new(1.0, 3.0, 0.0),
-            DVec3::new(0.0, 0.0, 7.0),
-        );
-        let th = tangent_hessian(&h, Vec3::X, Vec3::Y);
-        assert!(
-            (th.major_eigenvalue - 2.0).abs() < 1e-6 && (th.minor_eigenvalue - 4.0).abs() < 1e-6
-        );
-        let expected = Vec3::new(1.0, -1.0, 0.0).normalize();
-        assert!(th.major_axis.dot(expected).abs() > 1.0 - 1e-6);
-        assert!(th.minor_axis.dot(th.major_axis).abs() < 1e-6);
-    }
-}
+mod tests;
