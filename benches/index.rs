@@ -64,9 +64,6 @@ impl RecordIndex for RstarIndex {
     fn len(&self) -> usize {
         self.tree.size()
     }
-    fn memory_bytes(&self) -> usize {
-        0
-    }
 }
 
 fn lookups<I: RecordIndex>(store: &RecordStore<I>, queries: &[QueryPoint]) -> f32 {

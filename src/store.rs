@@ -1,8 +1,8 @@
 //! The record store: the records, their spatial index, and interpolation.
 //!
 //! [`RecordStore`] is the single-threaded core that [`crate::IrradianceCache`] wraps in its
-//! lock. It is public so that tests and benchmarks can run the same interpolation over any
-//! [`RecordIndex`] (the octree against the brute-force list).
+//! lock; the crate's benches reach it through `__bench` to run the same interpolation over
+//! any [`RecordIndex`].
 
 use glam::{DVec3, Vec3};
 
@@ -96,41 +96,24 @@ impl<I: RecordIndex> RecordStore<I> {
     }
 
     /// All records, indexed by [`RecordId::index`].
-    pub fn records(&self) -> &[Record] {
+    pub(crate) fn records(&self) -> &[Record] {
         &self.records
     }
 
-    /// The record with id `id`, if any.
-    pub fn get(&self, id: RecordId) -> Option<&Record> {
-        self.records.get(id.index())
-    }
-
     /// Number of records.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.records.len()
     }
 
-    /// Whether the store holds no record.
-    pub fn is_empty(&self) -> bool {
-        self.records.is_empty()
-    }
-
     /// The mean over the records of their irradiance (mean of channels); `None` when empty.
-    pub fn mean_irradiance(&self) -> Option<f32> {
+    pub(crate) fn mean_irradiance(&self) -> Option<f32> {
         (!self.records.is_empty()).then(|| (self.irradiance_sum / self.records.len() as f64) as f32)
     }
 
     /// The spatial index.
-    pub fn index(&self) -> &I {
+    #[cfg(test)]
+    pub(crate) fn index(&self) -> &I {
         &self.index
-    }
-
-    /// Approximate heap memory of records and index, in bytes.
-    pub fn memory_bytes(&self) -> usize {
-        self.records.capacity() * size_of::<Record>()
-            + self.keys.capacity() * size_of::<(Vec3, f32)>()
-            + self.stamps.capacity() * size_of::<u32>()
-            + self.index.memory_bytes()
     }
 
     /// Adds a record as it is (no heuristics), indexed with support sphere radius
@@ -160,7 +143,7 @@ impl<I: RecordIndex> RecordStore<I> {
     /// Calls `f(id, record, weight)` for every record with a positive, finite weight at
     /// `point` for accuracy `accuracy`.
     #[inline]
-    pub fn for_each_contribution<W: WeightFunction + ?Sized>(
+    pub(crate) fn for_each_contribution<W: WeightFunction + ?Sized>(
         &self,
         point: &QueryPoint,
         accuracy: f32,
@@ -183,7 +166,8 @@ impl<I: RecordIndex> RecordStore<I> {
     }
 
     /// The records contributing at `point` with their weights, sorted by id.
-    pub fn contributions<W: WeightFunction + ?Sized>(
+    #[cfg(test)]
+    pub(crate) fn contributions<W: WeightFunction + ?Sized>(
         &self,
         point: &QueryPoint,
         accuracy: f32,
@@ -269,21 +253,8 @@ impl<I: RecordIndex> RecordStore<I> {
 
     /// Writes into `out` every record, once, whose `influence` region (a sphere of radius
     /// `influence(record)`, at most the support radius it was indexed with) overlaps the
-    /// sphere (`center`, `radius`): ‖pₖ − c‖ < radius + influence(k), sorted by id.
-    pub fn overlapping(
-        &mut self,
-        center: Vec3,
-        radius: f32,
-        influence: impl Fn(&Record) -> f32,
-        out: &mut Vec<RecordId>,
-    ) {
-        self.overlapping_unordered(center, radius, influence, out);
-        // Id order makes the result independent of the index's traversal order.
-        out.sort_unstable();
-    }
-
-    /// [`overlapping`](Self::overlapping) in the index's traversal order, for callers whose
-    /// result does not depend on the order (neighbor clamping takes minima).
+    /// sphere (`center`, `radius`): ‖pₖ − c‖ < radius + influence(k), in the index's
+    /// traversal order (neighbor clamping takes minima, so the order does not matter).
     pub(crate) fn overlapping_unordered(
         &mut self,
         center: Vec3,

@@ -33,8 +33,4 @@ impl RecordIndex for BruteForce {
     fn len(&self) -> usize {
         self.len as usize
     }
-
-    fn memory_bytes(&self) -> usize {
-        0
-    }
 }

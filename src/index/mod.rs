@@ -50,9 +50,6 @@ pub trait RecordIndex: Clone + Send + Sync {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
-
-    /// Approximate heap memory in bytes.
-    fn memory_bytes(&self) -> usize;
 }
 
 /// A node box of the octrees, in `f64`: finer than any `f32` coordinate a record or a query

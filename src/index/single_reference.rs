@@ -117,9 +117,4 @@ impl RecordIndex for SingleReferenceOctree {
     fn len(&self) -> usize {
         self.len
     }
-
-    fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * size_of::<Node>()
-            + self.oversized.capacity() * size_of::<RecordId>()
-    }
 }

@@ -92,18 +92,6 @@ impl RecordIndex for Octree {
     fn len(&self) -> usize {
         self.len
     }
-
-    fn memory_bytes(&self) -> usize {
-        let spilled: usize = self
-            .nodes
-            .iter()
-            .filter(|n| n.records.spilled())
-            .map(|n| n.records.capacity() * size_of::<RecordId>())
-            .sum();
-        self.nodes.capacity() * size_of::<Node>()
-            + spilled
-            + self.oversized.capacity() * size_of::<RecordId>()
-    }
 }
 
 #[cfg(test)]

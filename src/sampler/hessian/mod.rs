@@ -387,7 +387,7 @@ pub fn tangent_hessian(hessian: &DMat3, tangent: Vec3, bitangent: Vec3) -> Tange
 /// The occlusion-aware translational gradient (per channel, absolute) and the Hessian of the
 /// relative irradiance from a traced grid (Schwarzhaupt, Jensen & Jarosz 2012): the hit
 /// points joined into a mesh over the hemisphere, each triangle valued at its farthest
-/// vertex, differentiated with Lambert's contour formula (docs/sampler.md). What
+/// vertex, differentiated with Lambert’s contour formula (docs/design.md). What
 /// [`StratifiedSampler`](crate::StratifiedSampler) reports with
 /// [`StratifiedParams::hessian`](crate::StratifiedParams::hessian), for a tracer that fills
 /// its own [`HemisphereGrid`]. Both are zero when every ray escaped; non-finite results are
