@@ -89,7 +89,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         let query = QueryPoint::new(eye + dir * t, normal)
                             .with_pinhole_pixel_size(t, pixel_angle, normal.dot(-dir))
                             .with_pixel([x, y]);
-                        let e = cache.get_or_insert_with(&query, &mut &*samplers);
+                        let e = cache.get_or_insert_with_shared(&query, samplers);
                         *pixel = e.map_or(0.0, |e| e.irradiance().x / PI);
                     }
                 });

@@ -56,14 +56,8 @@ impl Crc32c {
     }
 }
 
-/// The CRC-32C of `bytes`: the checksum cache files use (for tools that inspect or repair
-/// them; see `docs/file-format.md`).
-///
-/// ```
-/// // The standard check value.
-/// assert_eq!(irradiance_cache::persist::crc32c(b"123456789"), 0xE306_9283);
-/// ```
-pub fn crc32c(bytes: &[u8]) -> u32 {
+/// The CRC-32C of `bytes`: the checksum cache files use (`docs/file-format.md`).
+pub(crate) fn crc32c(bytes: &[u8]) -> u32 {
     let mut crc = Crc32c::new();
     crc.update(bytes);
     crc.finish()

@@ -14,6 +14,72 @@ use crate::geometry::vec3;
 /// * [`pixel`](Self::pixel), [`shader_id`](Self::shader_id) enable last-query reuse for
 ///   supersampling;
 /// * [`time`](Self::time) lets a reprojection hook map a moving hit back to the cache's frame.
+///
+/// # A tracer with its own vector types
+///
+/// Positions, normals and radiances go in as anything that converts to `[f32; 3]`: every
+/// glam version, nalgebra, cgmath and ultraviolet vectors and `mint` types do, so a tracer
+/// on another math library (or another glam) passes its own values. What comes back
+/// ([`SampleRay`](crate::SampleRay)'s fields, irradiances) is this crate's [`glam::Vec3`]; `.to_array()` turns
+/// it into yours. [`SamplerPool`](crate::sampler::SamplerPool) gives each render thread its own sampler.
+///
+/// ```
+/// use irradiance_cache::{Aabb, CacheQuery, IrradianceCache, RayCaster, SampleRay};
+/// use irradiance_cache::{SampleResult, StratifiedParams, StratifiedSampler};
+///
+/// // The tracer's own vector type (think `glam` 0.32's `Vec3` or nalgebra's `Vector3`).
+/// #[derive(Clone, Copy, Debug, PartialEq)]
+/// struct V3 { x: f32, y: f32, z: f32 }
+/// impl From<V3> for [f32; 3] {
+///     fn from(v: V3) -> Self { [v.x, v.y, v.z] }
+/// }
+/// impl From<[f32; 3]> for V3 {
+///     fn from([x, y, z]: [f32; 3]) -> Self { V3 { x, y, z } }
+/// }
+///
+/// // Its scene: a grey wall at x = 1 next to a floor point, under a white sky.
+/// #[derive(Clone)]
+/// struct Scene { wall: V3, sky: V3 }
+/// impl RayCaster for Scene {
+///     fn trace(&self, ray: &SampleRay) -> SampleResult {
+///         let (o, d) = (V3::from(ray.origin.to_array()), V3::from(ray.direction.to_array()));
+///         if d.x > 0.0 {
+///             SampleResult::hit((1.0 - o.x) / d.x, self.wall)
+///         } else {
+///             SampleResult::escaped(self.sky)
+///         }
+///     }
+/// }
+///
+/// // Its hit record, described to the cache (or fill a `QueryPoint::new(p, n)` instead).
+/// struct Hit { p: V3, n: V3, pixel_size: f32 }
+/// impl CacheQuery for Hit {
+///     fn position(&self) -> [f32; 3] { self.p.into() }
+///     fn normal(&self) -> [f32; 3] { self.n.into() }
+///     fn projected_pixel_size(&self) -> Option<f32> { Some(self.pixel_size) }
+/// }
+///
+/// let scene = Scene { wall: V3 { x: 0.2, y: 0.2, z: 0.2 }, sky: V3 { x: 1.0, y: 1.0, z: 1.0 } };
+/// let bounds = Aabb::from_points([V3 { x: -1.0, y: -1.0, z: 0.0 }, V3 { x: 1.0, y: 1.0, z: 1.0 }])
+///     .expect("two points");
+/// let cache = IrradianceCache::builder(bounds).build()?;
+/// let samplers = StratifiedSampler::per_thread(scene, StratifiedParams::default())?;
+/// let up = V3 { x: 0.0, y: 0.0, z: 1.0 };
+/// std::thread::scope(|s| {
+///     for t in 0..2 {
+///         let (cache, samplers) = (&cache, &samplers);
+///         s.spawn(move || {
+///             let p = V3 { x: -0.5 + 0.01 * t as f32, y: 0.0, z: 0.0 };
+///             let hit = Hit { p, n: up, pixel_size: 0.01 };
+///             let e = cache.get_or_insert_with_shared(&hit, samplers).unwrap();
+///             let e = V3::from(e.irradiance().to_array());
+///             // Part sky (π), part wall (0.2 π).
+///             assert!(e.x > 0.2 * std::f32::consts::PI && e.x < std::f32::consts::PI);
+///         });
+///     }
+/// });
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait CacheQuery {
     /// World-space position of the shading point (`[f32; 3]`, so that any math library's
     /// vector converts with `.into()`).

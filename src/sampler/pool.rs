@@ -12,8 +12,9 @@ use crate::sync::{default_shard_count, thread_slot};
 /// A sampler owns mutable state (the [`StratifiedSampler`](super::StratifiedSampler)'s grid),
 /// so [`IrradianceCache::get_or_insert_with`](crate::IrradianceCache::get_or_insert_with)
 /// takes it by `&mut`. Share one `SamplerPool` among the render threads instead (it is `Sync`
-/// when the samplers are `Send` and `make` is `Sync`) and pass `&mut &pool`: a shared
-/// reference is itself a sampler. Each thread takes its own slot's sampler out for the
+/// when the samplers are `Send` and `make` is `Sync`) and pass `&pool` to
+/// [`IrradianceCache::get_or_insert_with_shared`](crate::IrradianceCache::get_or_insert_with_shared):
+/// a shared reference is itself a sampler. Each thread takes its own slot's sampler out for the
 /// duration of a miss, so no thread waits for another's hemisphere; if two threads ever
 /// share a slot at the same time, the second builds a sampler of its own. Samplers are
 /// deterministic per point, so which one serves a miss does not change the record.
@@ -31,7 +32,7 @@ use crate::sync::{default_shard_count, thread_slot};
 ///         let (cache, samplers) = (&cache, &samplers);
 ///         s.spawn(move || {
 ///             let point = QueryPoint::new([0.5 * t as f32, 0.0, 0.0], [0.0, 0.0, 1.0]);
-///             let e = cache.get_or_insert_with(&point, &mut &*samplers).unwrap();
+///             let e = cache.get_or_insert_with_shared(&point, samplers).unwrap();
 ///             assert!((e.irradiance().x - std::f32::consts::PI).abs() < 1e-3);
 ///         });
 ///     }

@@ -251,8 +251,8 @@ impl<C: RayCaster> StratifiedSampler<C> {
     }
 
     /// A [`SamplerPool`] of these samplers, one per thread, each tracing with a clone of
-    /// `caster`: share it among the render threads and pass `&mut &pool` to
-    /// [`get_or_insert_with`](crate::IrradianceCache::get_or_insert_with).
+    /// `caster`: share it among the render threads and pass `&pool` to
+    /// [`get_or_insert_with_shared`](crate::IrradianceCache::get_or_insert_with_shared).
     ///
     /// # Errors
     /// [`ConfigError::InvalidSampler`] for parameters [`StratifiedParams::validate`] refuses

@@ -951,7 +951,7 @@ impl<'a> Renderer<'a> {
         let Worker { reuse, errors } = worker;
         let compute = || {
             cache
-                .get_or_insert_with(query, &mut &*samplers)
+                .get_or_insert_with_shared(query, samplers)
                 .map(|o| o.irradiance())
         };
         let result = if self.features.query_reuse {
