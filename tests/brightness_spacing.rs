@@ -1,4 +1,4 @@
-//! Brightness spacing (`CacheConfig::brightness_spacing`): the first pass places records
+//! Brightness spacing (`SpacingConfig::brightness`): the first pass places records
 //! more densely where the irradiance is above the reference, by 1/s² with
 //! s = clamp(√(E_ref/E), s_min, 1), and the image it interpolates stays unbiased.
 

@@ -2,13 +2,14 @@
 //! [`CacheBuilder`](crate::CacheBuilder), and the types its fields take.
 
 mod brightness;
+mod octree;
 mod spacing;
 
 pub use brightness::{BrightnessSpacing, ReferenceIrradiance};
+pub use octree::OctreeParams;
 pub use spacing::{DistanceMeasure, ErrorControl, SpacingConfig, SpacingLimits};
 
 use crate::error::ConfigError;
-pub use crate::index::OctreeParams;
 pub use crate::record::GradientTerms;
 pub use crate::weight::{HatProduct, TabellionLamorlette, Ward, WeightFunction, Weighting};
 

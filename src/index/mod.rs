@@ -17,7 +17,7 @@ mod octree;
 mod single_reference;
 
 pub use brute_force::BruteForce;
-pub use octree::{Octree, OctreeParams};
+pub use octree::Octree;
 pub use single_reference::SingleReferenceOctree;
 
 use glam::{DVec3, Vec3};

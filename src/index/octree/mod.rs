@@ -1,15 +1,14 @@
 //! The PBRT-style octree (pbrt-v2 `core/octree.h`, used by its irradiance cache).
 //!
-//! [`params`] holds the tuning knobs, [`algorithm`] the insertion and traversal.
+//! Its tuning knobs are [`OctreeParams`] (in `config`); [`algorithm`] holds the insertion
+//! and traversal.
 
 mod algorithm;
-mod params;
-
-pub use params::OctreeParams;
 
 use glam::Vec3;
 
 use super::{Cube, RecordIndex, root_cube};
+use crate::config::OctreeParams;
 use crate::geometry::Aabb;
 use crate::record::RecordId;
 

@@ -1,6 +1,6 @@
-//! Tuning parameters of the [`Octree`](super::Octree).
+//! The octree's depth and growth limits.
 
-/// Parameters of the PBRT-style octree.
+/// Parameters of the PBRT-style octree that indexes the records ([`crate::CacheBuilder::octree`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct OctreeParams {
     /// Deepest level below the root. A record is stored where a node's edge first falls below
