@@ -70,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (width, height, threads) = (48u32, 24u32, 4u32);
     let pixel_angle = 0.9 / width as f32; // radians per pixel
     let mut image = vec![0.0f32; (width * height) as usize];
-    for pass in [CacheMode::Fill, CacheMode::ReadOnly] {
+    for pass in [CacheMode::Fill, CacheMode::InterpolateAndSample] {
         cache.set_mode(pass);
         let band = (width * height / threads) as usize;
         std::thread::scope(|s| {
@@ -89,7 +89,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         let query = QueryPoint::new(eye + dir * t, normal)
                             .with_pinhole_pixel_size(t, pixel_angle, normal.dot(-dir))
                             .with_pixel([x, y]);
-                        let e = cache.get_or_insert_with(&query, &mut &*samplers);
+                        let e = cache.get_or_insert_with_shared(&query, samplers);
                         *pixel = e.map_or(0.0, |e| e.irradiance().x / PI);
                     }
                 });

@@ -151,14 +151,14 @@ impl Variant {
             },
             Self::FixedLightSamples => s.adaptive_light_samples = false,
             Self::Contrast(t) => c.contrast_threshold = Some(t),
-            Self::Bright(None) => c.brightness_spacing = Some(BrightnessSpacing::default()),
+            Self::Bright(None) => c.spacing.brightness = Some(BrightnessSpacing::default()),
             Self::Bright(Some(e)) => {
-                c.brightness_spacing = Some(BrightnessSpacing {
+                c.spacing.brightness = Some(BrightnessSpacing {
                     reference: ReferenceIrradiance::Fixed(e),
                     ..BrightnessSpacing::default()
                 })
             }
-            Self::BrightMinScale(m) => match &mut c.brightness_spacing {
+            Self::BrightMinScale(m) => match &mut c.spacing.brightness {
                 Some(b) => b.min_scale = m,
                 None => eprintln!("--variant: '{self}' needs brightness spacing (bright) first"),
             },

@@ -10,12 +10,14 @@
 //! An index only proposes candidates; the weight function decides. Tests and benchmarks
 //! check that every index yields the same contributing records.
 
+#[cfg(test)]
+mod against_brute_force;
 mod brute_force;
 mod octree;
 mod single_reference;
 
 pub use brute_force::BruteForce;
-pub use octree::{Octree, OctreeParams};
+pub use octree::Octree;
 pub use single_reference::SingleReferenceOctree;
 
 use glam::{DVec3, Vec3};
@@ -48,9 +50,6 @@ pub trait RecordIndex: Clone + Send + Sync {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
-
-    /// Approximate heap memory in bytes.
-    fn memory_bytes(&self) -> usize;
 }
 
 /// A node box of the octrees, in `f64`: finer than any `f32` coordinate a record or a query

@@ -251,8 +251,8 @@ impl<C: RayCaster> StratifiedSampler<C> {
     }
 
     /// A [`SamplerPool`] of these samplers, one per thread, each tracing with a clone of
-    /// `caster`: share it among the render threads and pass `&mut &pool` to
-    /// [`get_or_insert_with`](crate::IrradianceCache::get_or_insert_with).
+    /// `caster`: share it among the render threads and pass `&pool` to
+    /// [`get_or_insert_with_shared`](crate::IrradianceCache::get_or_insert_with_shared).
     ///
     /// # Errors
     /// [`ConfigError::InvalidSampler`] for parameters [`StratifiedParams::validate`] refuses
@@ -303,7 +303,7 @@ impl<C: RayCaster> StratifiedSampler<C> {
         self.grid.origin = origin;
         let caster = &self.caster;
         let diffuse_only = self.params.diffuse_only;
-        let geometric_normal = point.surface_normal();
+        let geometric_normal = point.geometric_or_shading_normal();
         for (i, cell) in self.grid.cells.iter_mut().enumerate() {
             if cell.below_surface {
                 continue;

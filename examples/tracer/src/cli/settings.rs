@@ -63,7 +63,7 @@ fn apply_library_config(args: &Args, c: &mut CacheSettings) -> Result<(), String
         config.contrast_threshold = (t != 0.0).then_some(t);
     }
     if let Some(b) = &args.brightness_spacing {
-        config.brightness_spacing = brightness_spacing(b)?;
+        config.spacing.brightness = brightness_spacing(b)?;
     }
     if let Some(w) = args.weight {
         config.weighting = w.into();

@@ -12,7 +12,7 @@
 //!   in a [`PixelOrder`], one primary ray through each pixel centre, and queries the cache
 //!   at every hit with a diffuse lobe, in waves of `wave_size` pixels answered by
 //!   [`IrradianceCache::fill_wave`] (deterministic whatever the thread count). The second
-//!   pass renders the image in parallel tiles with the cache in [`CacheMode::ReadOnly`]
+//!   pass renders the image in parallel tiles with the cache in [`CacheMode::InterpolateAndSample`]
 //!   (misses sampled, not stored) or [`CacheMode::InterpolateAndFill`] (misses inserted),
 //!   both at a · `second_pass_multiplier`.
 //! * **One pass**: the image is shaded while the cache fills, in scanline order — waves of
@@ -26,7 +26,7 @@
 //! * more than one sample per pixel → last-query reuse ([`QueryReuse`]) per tile worker.
 //!
 //! [`PixelOrder`]: irradiance_cache::passes::PixelOrder
-//! [`CacheMode::ReadOnly`]: irradiance_cache::CacheMode::ReadOnly
+//! [`CacheMode::InterpolateAndSample`]: irradiance_cache::CacheMode::InterpolateAndSample
 //! [`CacheMode::InterpolateAndFill`]: irradiance_cache::CacheMode::InterpolateAndFill
 //! [`SampleRay::diffuse_only`]: irradiance_cache::SampleRay::diffuse_only
 //! [`Reprojection`]: irradiance_cache::Reprojection

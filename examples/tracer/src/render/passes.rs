@@ -66,7 +66,7 @@ impl Renderer<'_> {
             let outcomes = secondary.fill_wave(wave, || cache.sampler(self.integrator));
             output.cache_errors += outcomes.iter().filter(|o| o.is_err()).count() as u64;
         }
-        secondary.set_mode(CacheMode::ReadOnly);
+        secondary.set_mode(CacheMode::InterpolateAndSample);
         secondary.reset_stats();
         output.timings.overture = start.elapsed();
     }

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use irradiance_cache::config::ErrorControl;
 use irradiance_cache::glam::{Vec2, Vec3};
-use irradiance_cache::query::Static;
+use irradiance_cache::query::NoMotion;
 use irradiance_cache::sampler::{Pcg32, mix64};
 use irradiance_cache::{
     CacheMode, IrradianceCache, QueryPoint, Reprojection, StratifiedParams, StratifiedSampler,
@@ -121,7 +121,7 @@ impl<'a> Renderer<'a> {
         }
         if self.settings.cache.readonly {
             let start = Instant::now();
-            cache.set_mode(CacheMode::ReadOnly);
+            cache.set_mode(CacheMode::InterpolateAndSample);
             self.tiles(&mut output, progress);
             output.timings.image_pass = start.elapsed();
         } else if self.settings.cache.passes >= 2 {
@@ -134,7 +134,7 @@ impl<'a> Renderer<'a> {
 
             let start = Instant::now();
             cache.set_mode(match self.settings.cache.second_pass {
-                SecondPass::ReadOnly => CacheMode::ReadOnly,
+                SecondPass::Sample => CacheMode::InterpolateAndSample,
                 SecondPass::Insert => CacheMode::InterpolateAndFill,
             });
             self.tiles(&mut output, progress);
@@ -231,7 +231,7 @@ impl<'a> Renderer<'a> {
                 q = q.with_time(ray.time);
                 q = match (&self.scene.moving, hit.moving) {
                     (Some(m), true) => m.motion.to_reference(&q),
-                    _ => Static.to_reference(&q),
+                    _ => NoMotion.to_reference(&q),
                 };
             }
             Some(q)

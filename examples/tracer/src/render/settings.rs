@@ -1,7 +1,5 @@
 //! Everything that controls a render besides the scene and the camera.
 
-use std::ops::{Deref, DerefMut};
-
 use clap::ValueEnum;
 use irradiance_cache::passes::PixelOrder;
 use irradiance_cache::{CacheConfig, StratifiedParams};
@@ -16,14 +14,14 @@ pub enum IntegratorKind {
     IrradianceCache,
 }
 
-/// What the second pass may do with misses (`--second-pass read-only|insert`).
+/// What the second pass does with misses (`--second-pass sample|insert`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum SecondPass {
-    /// Misses are sampled but not stored ([`CacheMode::ReadOnly`]; deterministic, but each
-    /// miss is a full-cost sample thrown away).
+    /// Misses are sampled but not stored ([`CacheMode::InterpolateAndSample`]): the cache
+    /// stays fixed, and each miss is a full-cost sample thrown away.
     ///
-    /// [`CacheMode::ReadOnly`]: irradiance_cache::CacheMode::ReadOnly
-    ReadOnly,
+    /// [`CacheMode::InterpolateAndSample`]: irradiance_cache::CacheMode::InterpolateAndSample
+    Sample,
     /// Misses are inserted ([`CacheMode::InterpolateAndFill`]; the default).
     ///
     /// [`CacheMode::InterpolateAndFill`]: irradiance_cache::CacheMode::InterpolateAndFill
@@ -124,23 +122,6 @@ impl Default for CacheSettings {
             secondary: None,
             sky_min_pixels: Some(SKY_MIN_PIXELS),
         }
-    }
-}
-
-/// Temporary (issue 23): `settings.cache.accuracy` and the other library fields as the
-/// time-vs-error harness still names them; remove once it names `settings.cache.config`.
-impl Deref for CacheSettings {
-    type Target = CacheConfig;
-
-    fn deref(&self) -> &CacheConfig {
-        &self.config
-    }
-}
-
-/// See [`Deref`].
-impl DerefMut for CacheSettings {
-    fn deref_mut(&mut self) -> &mut CacheConfig {
-        &mut self.config
     }
 }
 

@@ -179,7 +179,7 @@ impl Renderer<'_> {
         let Worker { reuse, errors } = worker;
         let compute = || {
             cache
-                .get_or_insert_with(query, &mut &*samplers)
+                .get_or_insert_with_shared(query, samplers)
                 .map(|o| o.irradiance())
         };
         let result = if self.features.query_reuse {
