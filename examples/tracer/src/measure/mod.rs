@@ -1,5 +1,5 @@
 //! Measuring a render against a converged reference: the time-vs-error harness's error
-//! measures ([`metrics`]) and its references, rendered once and cached ([`reference`]).
+//! measures ([`metrics`]) and its references, rendered once and cached ([`reference`](mod@reference)).
 //!
 //! The reference is itself a Monte Carlo estimate; every error here has the reference's own
 //! noise subtracted (relative RMSE, its blurred form, the worst-1 % share against deep
