@@ -36,9 +36,9 @@ use irradiance_cache_tracer::image::{Image, Rgb8};
 use irradiance_cache_tracer::integrator::{Integrator, RecordCaster};
 use irradiance_cache_tracer::light::{LightSelection, Sky, Sun};
 use irradiance_cache_tracer::material::Material;
-use irradiance_cache_tracer::procedural::corner;
 use irradiance_cache_tracer::ray::Ray;
 use irradiance_cache_tracer::render::{IntegratorKind, RenderSettings, cache_fingerprint, render};
+use irradiance_cache_tracer::scene::procedural::corner;
 use irradiance_cache_tracer::scene::{Scene, SceneData, Triangle};
 use rayon::prelude::*;
 

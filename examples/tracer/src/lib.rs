@@ -28,7 +28,3 @@ pub mod ray;
 pub mod render;
 pub mod sampling;
 pub mod scene;
-
-// The scene loaders' paths before they moved under `scene` (issue 23), kept while the
-// time-vs-error harness still uses them.
-pub use scene::{mitsuba, obj, procedural};

@@ -4,10 +4,10 @@
 
 use irradiance_cache::glam::Vec3;
 use irradiance_cache_tracer::light::LightSelection;
-use irradiance_cache_tracer::mitsuba::{Conductors, parse_xml};
-use irradiance_cache_tracer::procedural::{courtyard, veach_ajar};
 use irradiance_cache_tracer::ray::Ray;
 use irradiance_cache_tracer::scene::Scene;
+use irradiance_cache_tracer::scene::mitsuba::{Conductors, parse_xml};
+use irradiance_cache_tracer::scene::procedural::{courtyard, veach_ajar};
 
 #[test]
 fn xml_tokenizer_reads_elements_attributes_and_entities() {

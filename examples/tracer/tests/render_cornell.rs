@@ -3,11 +3,11 @@
 
 use irradiance_cache_tracer::camera::Camera;
 use irradiance_cache_tracer::light::LightSelection;
-use irradiance_cache_tracer::procedural::{CORNELL_CAMERA, cornell};
 use irradiance_cache_tracer::render::{
     IntegratorKind, RenderOutput, RenderSettings, SecondarySettings, render,
 };
 use irradiance_cache_tracer::scene::Scene;
+use irradiance_cache_tracer::scene::procedural::{CORNELL_CAMERA, cornell};
 
 const SIZE: u32 = 32;
 
@@ -293,7 +293,7 @@ fn records_that_carry_the_sky_get_a_smaller_rmin() {
     use irradiance_cache::config::SpacingLimits;
     use irradiance_cache_tracer::render::{SKY_MIN_PIXELS, build_cache};
     let courtyard = Scene::build(
-        irradiance_cache_tracer::procedural::procedural_scene("courtyard")
+        irradiance_cache_tracer::scene::procedural::procedural_scene("courtyard")
             .expect("a procedural scene")
             .expect("it builds"),
         LightSelection::Power,

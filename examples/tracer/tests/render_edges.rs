@@ -8,8 +8,8 @@ use irradiance_cache::{HemisphereSampler, QueryPoint, StratifiedParams, Stratifi
 
 use irradiance_cache_tracer::integrator::{Integrator, RecordCaster};
 use irradiance_cache_tracer::light::LightSelection;
-use irradiance_cache_tracer::procedural::corner;
 use irradiance_cache_tracer::scene::Scene;
+use irradiance_cache_tracer::scene::procedural::corner;
 
 /// A pixel's footprint at the room's scale (4 m across 256 pixels, roughly).
 const PIXEL: f32 = 0.015;

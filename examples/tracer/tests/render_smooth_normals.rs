@@ -27,9 +27,9 @@ use irradiance_cache::{HemisphereSampler, QueryPoint, StratifiedParams, Stratifi
 use irradiance_cache_tracer::camera::Camera;
 use irradiance_cache_tracer::integrator::{Integrator, RecordCaster};
 use irradiance_cache_tracer::light::LightSelection;
-use irradiance_cache_tracer::procedural::smooth;
 use irradiance_cache_tracer::ray::Ray;
 use irradiance_cache_tracer::scene::Scene;
+use irradiance_cache_tracer::scene::procedural::smooth;
 
 const SIZE: u32 = 24;
 const PATHS: u32 = 1024;

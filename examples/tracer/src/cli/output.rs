@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use super::Args;
 use crate::camera::Camera;
 use crate::image::{Image, pixels_overlay, ramp_legend, records_overlay};
+use crate::measure::metrics::{noise_of_average, relative_rmse_with_noise};
 use crate::render::{IntegratorKind, RenderOutput};
 
 /// Writes the images of `output` to `--out` (and, with `--reference`, compares them), and
@@ -70,6 +71,7 @@ pub fn compare_with_reference(dirs: &[PathBuf], output: &RenderOutput) -> Result
         }
         Ok((full, indirect))
     };
+    // The noise variance per pixel channel of each reference (full, indirect).
     let (full, indirect, noise) = match dirs {
         [one] => {
             let (full, indirect) = load(one)?;
@@ -77,14 +79,10 @@ pub fn compare_with_reference(dirs: &[PathBuf], output: &RenderOutput) -> Result
         }
         [a, b] => {
             let ((fa, ia), (fb, ib)) = (load(a)?, load(b)?);
-            let noise = (fa.rmse(&fb) / 2.0, ia.rmse(&ib) / 2.0);
+            let noise = (noise_of_average(&fa, &fb), noise_of_average(&ia, &ib));
             (fa.average(&fb), ia.average(&ib), noise)
         }
         _ => return Err("--reference takes one or two directories".into()),
-    };
-    let corrected = |image: &Image, reference: &Image, noise: f64| {
-        let rmse = image.rmse(reference);
-        (rmse * rmse - noise * noise).max(0.0).sqrt() / reference.mean().max(1e-12)
     };
     Ok(format!(
         "vs reference {}: relative RMSE full {:.4}, indirect {:.4}{}; mean / reference: full \
@@ -93,8 +91,8 @@ pub fn compare_with_reference(dirs: &[PathBuf], output: &RenderOutput) -> Result
             .map(|d| d.display().to_string())
             .collect::<Vec<_>>()
             .join(" + "),
-        corrected(&output.image, &full, noise.0),
-        corrected(&output.indirect, &indirect, noise.1),
+        relative_rmse_with_noise(&output.image, &full, noise.0),
+        relative_rmse_with_noise(&output.indirect, &indirect, noise.1),
         if dirs.len() == 2 {
             " (reference noise subtracted)"
         } else {
