@@ -293,3 +293,51 @@ fn eigen_axes_follow_the_occluder() {
         "{th:?} vs {exact:?}"
     );
 }
+
+#[test]
+fn hessian_records_take_their_radii_from_the_closed_form_eigenvalues() {
+    use crate::config::{ErrorControl, SpacingLimits};
+    use crate::{Aabb, IrradianceCache};
+    // The long occluder along y: across it (x) E curves strongly, along it hardly at all.
+    let occluder = Occluder {
+        x: [-0.1, 0.1],
+        y: [-3.0, 3.0],
+        z: 0.4,
+    };
+    let params = StratifiedParams {
+        polar_cells: 48,
+        azimuthal_cells: 150,
+        hessian: true,
+        ..StratifiedParams::default()
+    };
+    let mut sampler = StratifiedSampler::new(occluder.caster(), params).unwrap();
+    let point = QueryPoint::new(Vec3::ZERO, Vec3::Z);
+    let estimate = sampler.sample(&point);
+    let cache = IrradianceCache::builder(Aabb::new(Vec3::splat(-5.0), Vec3::splat(5.0)))
+        .error_control(ErrorControl::Hessian)
+        .limits(SpacingLimits::World {
+            min: 1e-4,
+            max: 10.0,
+        })
+        .build()
+        .unwrap();
+    let id = cache.insert(&point, &estimate).unwrap();
+    let record = cache.records()[id.index()];
+    let anisotropy = record.anisotropy.expect("a Hessian record is elliptical");
+
+    // The Hessian is taken of the relative values 0.99·L/mean(L) + 0.01; with cosine-weighted
+    // samples mean(L) = E/π, so λ_relative = 0.99·π·λ_E/E.
+    let exact_e = occluder.irradiance(DVec3::ZERO);
+    let (_, exact_h) = occluder.derivatives(DVec3::ZERO);
+    let lambda = 0.99 * PI * exact_h[0] / exact_e;
+    let scene_size = 10.0f64;
+    let expected_minor = (4.0 * scene_size * scene_size / lambda.abs()).powf(0.25);
+    let minor = f64::from(record.radius * anisotropy.ratio);
+    assert!(
+        (minor / expected_minor - 1.0).abs() < 0.05,
+        "minor {minor} vs {expected_minor}"
+    );
+    // Along the occluder E hardly changes: the 2:1 limit sets the major semi-axis.
+    assert_eq!(anisotropy.ratio, 0.5);
+    assert!(anisotropy.minor_axis.x.abs() > 0.99, "{anisotropy:?}");
+}

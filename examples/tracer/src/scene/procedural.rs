@@ -783,7 +783,7 @@ fn atrium_colonnades(b: &mut Builder, stone: u32) {
 /// the face normals by up to ≈ 15–25°, and a room and a pedestal whose normals are averaged
 /// across their edges (up to 54.7°, as in many exported models). The scene on which `ic` and
 /// `path` must estimate the same integral with shading normals
-/// (tests/render_smooth_normals.rs).
+/// (`examples/tracer/tests/render_smooth_normals.rs`).
 pub fn smooth() -> SceneData {
     let mut b = Builder::new("smooth");
     let w = white(&mut b);
