@@ -52,14 +52,8 @@ fn key(scene: &Scene, camera: &Camera, spp: u32) -> u64 {
         f = f.f32(v.x).f32(v.y).f32(v.z);
     }
     f = f.f32(p.fov_degrees);
-    for t in scene
-        .triangles
-        .iter()
-        .step_by((scene.triangles.len() / 256).max(1))
-    {
-        for v in t.vertices {
-            f = f.f32(v.x).f32(v.y).f32(v.z);
-        }
+    for v in scene.sampled_vertices(256) {
+        f = f.f32(v.x).f32(v.y).f32(v.z);
     }
     f.finish()
 }

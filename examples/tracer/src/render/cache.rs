@@ -54,14 +54,8 @@ pub fn cache_fingerprint(scene: &Scene, settings: &RenderSettings) -> u64 {
         .u32(settings.rr_depth)
         .u32(c.record_light_samples)
         .u64(scene.triangles.len() as u64);
-    for t in scene
-        .triangles
-        .iter()
-        .step_by((scene.triangles.len() / 64).max(1))
-    {
-        for v in t.vertices {
-            fingerprint = fingerprint.f32(v.x).f32(v.y).f32(v.z);
-        }
+    for v in scene.sampled_vertices(64) {
+        fingerprint = fingerprint.f32(v.x).f32(v.y).f32(v.z);
     }
     fingerprint.finish()
 }

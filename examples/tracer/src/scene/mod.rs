@@ -342,6 +342,15 @@ impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
     }
+
+    /// The vertices of every (len / `count`)-th triangle, in order: a sample of the geometry
+    /// for fingerprints that must notice a changed mesh without hashing all of it.
+    pub fn sampled_vertices(&self, count: usize) -> impl Iterator<Item = Vec3> + '_ {
+        self.triangles
+            .iter()
+            .step_by((self.triangles.len() / count.max(1)).max(1))
+            .flat_map(|t| t.vertices)
+    }
 }
 
 /// Barycentric coordinates of `p` (on the triangle's plane) by sub-triangle areas.
