@@ -375,6 +375,29 @@ mod tests {
     }
 
     #[test]
+    fn limits_that_overflow_or_underflow_stay_representable() {
+        let world = SpacingLimits::World {
+            min: 0.5,
+            max: 1e30,
+        };
+        assert_eq!(world.radius_range(None, 1e30), (5e29, f32::MAX));
+        let tiny = SpacingLimits::World {
+            min: 1e-20,
+            max: 1e-10,
+        };
+        let (lo, hi) = tiny.radius_range(None, 1e-30);
+        assert_eq!(lo, f32::MIN_POSITIVE);
+        assert!(hi > 0.0 && lo <= hi);
+        let pixels = SpacingLimits::Pixels {
+            min: 1e-20,
+            max: 1e-10,
+        };
+        let (lo, hi) = pixels.radius_range(Some(1e-30), 1.0);
+        assert_eq!(lo, f32::MIN_POSITIVE);
+        assert!(hi > 0.0 && hi.is_finite() && lo <= hi);
+    }
+
+    #[test]
     fn escaped_rays_clamp_to_rmax_and_zero_distance_to_rmin() {
         let point = QueryPoint::new(Vec3::ZERO, Vec3::Z);
         let config = SpacingConfig {

@@ -211,6 +211,61 @@ fn bad_configurations_are_refused() {
     }
 }
 
+/// Limits whose products with the scene or pixel size overflow or underflow f32 still make
+/// valid records, which a cache file accepts and gives back.
+#[test]
+fn extreme_limits_make_valid_saveable_records() {
+    let cases = [
+        (
+            1e-30,
+            SpacingLimits::World {
+                min: 1e-20,
+                max: 1e-10,
+            },
+            None,
+        ),
+        (
+            1e30,
+            SpacingLimits::World {
+                min: 1.0,
+                max: 1e10,
+            },
+            None,
+        ),
+        (
+            1.0,
+            SpacingLimits::Pixels {
+                min: 1e-20,
+                max: 1e-10,
+            },
+            Some(1e-30),
+        ),
+    ];
+    for (size, limits, pixel) in cases {
+        let cache = IrradianceCache::builder(Aabb::new(Vec3::ZERO, Vec3::splat(size)))
+            .limits(limits)
+            .build()
+            .unwrap();
+        let mut point = QueryPoint::new(Vec3::ZERO, Vec3::Z);
+        if let Some(pixel) = pixel {
+            point = point.with_pixel_size(pixel);
+        }
+        for distance in [0.0, 1.0, f32::INFINITY] {
+            cache
+                .insert(&point, &HemisphereEstimate::uniform(Vec3::ONE, distance))
+                .unwrap();
+        }
+        assert!(
+            cache.records().iter().all(|r| r.validate().is_ok()),
+            "{limits:?}"
+        );
+        let mut bytes = Vec::new();
+        irradiance_cache::persist::write_to(&cache, &mut bytes, 0).unwrap();
+        let file = irradiance_cache::persist::read_from(bytes.as_slice()).unwrap();
+        assert_eq!(file.records.len(), 3);
+    }
+}
+
 fn any_f32() -> impl Strategy<Value = f32> {
     prop_oneof![
         4 => -1e3f32..1e3,

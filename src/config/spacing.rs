@@ -92,16 +92,28 @@ impl SpacingLimits {
     }
 
     /// \[Rmin, Rmax\] for a query, in world units: finite, positive and ordered for valid
-    /// limits and a positive finite scene size.
+    /// limits and a positive finite scene size. Products that overflow or underflow f32 are
+    /// clamped into \[`f32::MIN_POSITIVE`, `f32::MAX`\], so every record stays valid and
+    /// saveable whatever the scale of the scene.
     pub fn radius_range(&self, projected_pixel_size: Option<f32>, scene_size: f32) -> (f32, f32) {
-        match (*self, projected_pixel_size) {
+        let (r_min, r_max) = match (*self, projected_pixel_size) {
             (Self::World { min, max }, _) => (min * scene_size, max * scene_size),
             (Self::Pixels { min, max }, Some(pixel)) => {
-                let r_max = (max * pixel).min(scene_size);
-                ((min * pixel).min(r_max), r_max)
+                ((min * pixel), (max * pixel).min(scene_size))
             }
-            (Self::Pixels { .. }, None) => Self::WORLD_DEFAULT.radius_range(None, scene_size),
-        }
+            (Self::Pixels { .. }, None) => {
+                return Self::WORLD_DEFAULT.radius_range(None, scene_size);
+            }
+        };
+        let representable = |r: f32| {
+            if r.is_nan() {
+                f32::MIN_POSITIVE
+            } else {
+                r.clamp(f32::MIN_POSITIVE, f32::MAX)
+            }
+        };
+        let r_max = representable(r_max);
+        (representable(r_min).min(r_max), r_max)
     }
 }
 
