@@ -236,6 +236,7 @@ fn sunlit_corner() -> SceneData {
 /// gradient switches. Direct light is not compared, so one light sample per pixel does.
 fn ic_settings(config: &Config) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
+    s.spp = 1;
     s.light_samples = 1;
     s.cache.config.gradients = config.gradients;
     s.cache.config.spacing.gradient_limit = config.clamp;

@@ -149,6 +149,8 @@ fn parse<T: std::str::FromStr>(s: &str) -> Result<T, String> {
 /// The cache settings of a run, from the library's defaults, with `variants` switched.
 fn cache_settings(r: &CacheRun, variants: &[Variant]) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
+    // One sample through each pixel centre, the footprint of the pixel-centre references.
+    s.spp = 1;
     s.cache.config.accuracy = r.accuracy;
     s.cache.polar_cells = r.polar;
     s.cache.azimuthal_cells = r.azimuthal;

@@ -219,6 +219,7 @@ struct IcRender {
 /// Small hemispheres: these tests check numerics, not convergence.
 fn settings(control: ErrorControl) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
+    s.spp = 1;
     s.cache.polar_cells = 8;
     s.cache.azimuthal_cells = 25;
     s.cache.config.spacing.error_control = control;

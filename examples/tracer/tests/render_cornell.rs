@@ -39,6 +39,8 @@ fn ic(scene: &Scene) -> RenderOutput {
 /// `ic`, optionally shading the record rays' hits with a secondary cache.
 fn ic_with(scene: &Scene, secondary: Option<SecondarySettings>) -> RenderOutput {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
+    // One sample through each pixel centre, as the path-traced reference.
+    s.spp = 1;
     // Enough light samples that the direct term's noise is negligible next to the cache's.
     s.light_samples = 256;
     s.cache.secondary = secondary;
@@ -327,4 +329,51 @@ fn records_that_carry_the_sky_get_a_smaller_rmin() {
     s.sky_in_cache = None;
     s.cache.sky_min_pixels = None;
     assert_eq!(min_of(&courtyard, &s), default_min, "an explicit Rmin");
+}
+
+/// At the tracer's defaults the image is anti-aliased (16 jittered samples per pixel), the
+/// records stay sparse (at most one per 4 pixels) and the image pass adds few of them (at
+/// most 10 %): the first pass's records, with its edge-pixel queries, cover what the
+/// jittered samples see.
+#[test]
+fn defaults_render_anti_aliased_with_sparse_first_pass_records() {
+    let s = RenderSettings::new(IntegratorKind::IrradianceCache);
+    assert!(s.spp >= 16 && s.jitter.unwrap_or(s.spp > 1));
+    let output = render(&scene(), &Camera::new(CORNELL_CAMERA, 64, 64), &s);
+    let records = output.records.len() as f64;
+    assert!(
+        output.records_per_pixel() <= 0.25,
+        "{} per pixel",
+        output.records_per_pixel()
+    );
+    assert!(
+        output.image_pass_inserts() as f64 <= 0.1 * records,
+        "{} of {records} records from the image pass",
+        output.image_pass_inserts()
+    );
+    assert_eq!(
+        output.records_per_pixel(),
+        records / (64.0 * 64.0),
+        "records per pixel counts every record"
+    );
+    assert_eq!(output.image.non_finite_count(), 0);
+}
+
+/// The first pass's edge-pixel queries move records from the image pass into the first
+/// pass: with them the image pass inserts fewer records than without.
+#[test]
+fn edge_pixel_queries_take_records_out_of_the_image_pass() {
+    let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
+    let camera = Camera::new(CORNELL_CAMERA, 48, 48);
+    let with = render(&scene(), &camera, &s);
+    s.cache.first_pass_edge_queries = false;
+    let without = render(&scene(), &camera, &s);
+    assert!(
+        with.image_pass_inserts() < without.image_pass_inserts(),
+        "image-pass inserts {} with edge queries, {} without",
+        with.image_pass_inserts(),
+        without.image_pass_inserts()
+    );
+    let first_pass = |o: &RenderOutput| o.first_pass_stats.map_or(0, |st| st.lookups);
+    assert!(first_pass(&with) > first_pass(&without));
 }

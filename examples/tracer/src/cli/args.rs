@@ -31,7 +31,8 @@ pub struct Args {
     /// Image height [default: 256, or the width at the aspect ratio of the scene's film].
     #[arg(long)]
     pub height: Option<u32>,
-    /// Samples per pixel [default: 1 for ic (or the scene's suggestion), 64 for path].
+    /// Samples per pixel, jittered over the pixel when more than one [default: 16 for ic (or
+    /// the scene's suggestion), 64 for path].
     #[arg(long)]
     pub spp: Option<u32>,
     #[arg(long, value_enum, default_value_t = IntegratorKind::IrradianceCache)]
@@ -123,6 +124,10 @@ pub struct Args {
     /// Pixel order of the first pass.
     #[arg(long, value_enum, default_value_t = FirstPassArg::Best)]
     pub first_pass: FirstPassArg,
+    /// First-pass queries also at the quarter-pixel points of edge pixels, whose corner
+    /// rays see different surfaces [default: on].
+    #[arg(long, value_enum)]
+    pub first_pass_edges: Option<Switch>,
     /// 2: a first pass fills the cache, then the image; 1: one scanline pass.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=2))]
     pub passes: u32,

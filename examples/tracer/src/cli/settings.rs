@@ -148,6 +148,9 @@ fn apply_tracer_cache(args: &Args, c: &mut CacheSettings) {
         c.secondary = None;
     }
     c.first_pass_order = args.first_pass.into();
+    if let Some(edges) = args.first_pass_edges {
+        c.first_pass_edge_queries = edges.on();
+    }
     c.passes = args.passes;
     c.second_pass = args.second_pass;
     if let Some(m) = args.polar {

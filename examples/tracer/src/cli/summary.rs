@@ -189,9 +189,12 @@ fn stats_line(name: &str, st: &CacheStats) -> String {
 
 /// The records and their radii, last-query reuse, and failed cache calls.
 fn records_lines(output: &RenderOutput) -> String {
+    let records = output.records.len();
     let mut s = format!(
-        "records: {}{}\n",
-        output.records.len(),
+        "records: {records} ({:.3} per pixel; {} inserted by the image pass, {:.1}%){}\n",
+        output.records_per_pixel(),
+        output.image_pass_inserts(),
+        100.0 * output.image_pass_inserts() as f64 / records.max(1) as f64,
         radius_range(&output.records).map_or(String::new(), |(lo, hi)| format!(
             ", R' from {lo:.4} (blue) to {hi:.4} (red)"
         ))

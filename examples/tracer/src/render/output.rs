@@ -63,3 +63,16 @@ pub struct RenderOutput {
     /// Its statistics after the overture: lookups by record rays, misses sampled on the spot.
     pub secondary_stats: Option<CacheStats>,
 }
+
+impl RenderOutput {
+    /// Records per image pixel at the end of the render (the density a user pays for).
+    pub fn records_per_pixel(&self) -> f64 {
+        let pixels = (self.image.width as u64 * self.image.height as u64).max(1);
+        self.records.len() as f64 / pixels as f64
+    }
+
+    /// Records the image pass inserted (in one pass: every record).
+    pub fn image_pass_inserts(&self) -> u64 {
+        self.image_pass_stats.map_or(0, |s| s.inserts)
+    }
+}

@@ -71,8 +71,16 @@ impl Renderer<'_> {
         output.timings.overture = start.elapsed();
     }
 
-    /// The first pass: records at the pixel centres, in waves, no image.
+    /// The first pass: records at the pixel centres, in waves, no image; then, with
+    /// [`CacheSettings::first_pass_edge_queries`], four sweeps over the edge pixels in the
+    /// same order, one quarter-pixel point each, so that the points of one wave stay as far
+    /// apart as the pixels are (a wave whose points are neighbours samples misses that its
+    /// own first record then covers).
+    ///
+    /// [`CacheSettings::first_pass_edge_queries`]: super::CacheSettings::first_pass_edge_queries
     pub(super) fn first_pass(&self, output: &mut RenderOutput, progress: &dyn Progress) {
+        const CENTRE: [f32; 2] = [0.5, 0.5];
+        const QUARTERS: [[f32; 2]; 4] = [[0.25, 0.25], [0.75, 0.75], [0.75, 0.25], [0.25, 0.75]];
         let (w, h) = (self.camera.width, self.camera.height);
         let order = pixel_order(
             self.settings.cache.first_pass_order,
@@ -81,8 +89,33 @@ impl Renderer<'_> {
             self.settings.seed,
         );
         progress.begin("first pass", order.len() as u64);
+        self.first_pass_sweep(&order, CENTRE, output, &mut |n| progress.advance(n));
+        progress.end();
+        if !self.settings.cache.first_pass_edge_queries {
+            return;
+        }
+        let edges: Vec<[u32; 2]> = order
+            .par_iter()
+            .copied()
+            .filter(|&pixel| self.is_edge(pixel))
+            .collect();
+        progress.begin("first pass, edge pixels", 4 * edges.len() as u64);
+        for offset in QUARTERS {
+            self.first_pass_sweep(&edges, offset, output, &mut |n| progress.advance(n));
+        }
+        progress.end();
+    }
+
+    /// One sweep of the first pass: a query at `offset` inside each pixel, in waves.
+    fn first_pass_sweep(
+        &self,
+        pixels: &[[u32; 2]],
+        offset: [f32; 2],
+        output: &mut RenderOutput,
+        advance: &mut dyn FnMut(u64),
+    ) {
         let cache = self.cache();
-        for wave in order.chunks(self.settings.cache.effective_wave_size()) {
+        for wave in pixels.chunks(self.settings.cache.effective_wave_size()) {
             let queries: Vec<([u32; 2], QueryPoint)> = wave
                 .par_iter()
                 .filter_map(|&pixel| {
@@ -92,9 +125,8 @@ impl Renderer<'_> {
                     } else {
                         0.0
                     };
-                    let [x, y] = pixel;
-                    let center = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-                    let ray = Ray::new(self.camera.pose.eye, self.camera.direction(center), time);
+                    let p = Vec2::new(pixel[0] as f32, pixel[1] as f32) + Vec2::from(offset);
+                    let ray = Ray::new(self.camera.pose.eye, self.camera.direction(p), time);
                     self.primary(ray, pixel).query.map(|q| (pixel, q))
                 })
                 .collect();
@@ -107,9 +139,8 @@ impl Renderer<'_> {
                     Err(_) => output.cache_errors += 1,
                 }
             }
-            progress.advance(wave.len() as u64);
+            advance(wave.len() as u64);
         }
-        progress.end();
     }
 
     /// One-pass rendering: shade while the cache fills, scanline waves.

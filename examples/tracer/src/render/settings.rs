@@ -68,6 +68,12 @@ pub struct CacheSettings {
     /// and along door jambs that change several-fold within a pixel or two, where indirect
     /// light is smooth: records must be allowed smaller there (see docs/tuning.md).
     pub sky_min_pixels: Option<f32>,
+    /// First-pass queries at the four quarter-pixel points of edge pixels (those whose
+    /// corner rays see different surfaces, [`RenderSettings::edge_spp_factor`]'s test),
+    /// besides the pixel centre: the surfaces an anti-aliased image sees inside such a
+    /// pixel get their records in the first pass, in its order, instead of from the image
+    /// pass's jittered samples.
+    pub first_pass_edge_queries: bool,
 }
 
 /// The default [`CacheSettings::sky_min_pixels`]: 3 pixels against the library's 7.5. On the
@@ -121,6 +127,7 @@ impl Default for CacheSettings {
             record_light_samples: 1,
             secondary: None,
             sky_min_pixels: Some(SKY_MIN_PIXELS),
+            first_pass_edge_queries: true,
         }
     }
 }
@@ -180,13 +187,14 @@ impl CacheSettings {
 }
 
 impl RenderSettings {
-    /// Defaults for an integrator: `ic` at 1 spp with 64 light and 64 glossy samples per
-    /// pixel; `path` at 64 spp with one light sample per camera sample.
+    /// Defaults for an integrator: `ic` anti-aliased at 16 jittered spp with 64 light and 64
+    /// glossy samples per pixel (4 per camera sample); `path` at 64 spp with one light
+    /// sample per camera sample.
     pub fn new(integrator: IntegratorKind) -> Self {
         let ic = integrator == IntegratorKind::IrradianceCache;
         Self {
             integrator,
-            spp: if ic { 1 } else { 64 },
+            spp: if ic { 16 } else { 64 },
             jitter: None,
             max_depth: 16,
             rr_depth: 3,
