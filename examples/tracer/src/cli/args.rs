@@ -164,9 +164,9 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Camera samples at edge pixels (outlines of emitters and objects), as a multiple of
-    /// --spp, when the samples are jittered; 1 turns it off.
-    #[arg(long, default_value_t = 4)]
-    pub edge_spp: u32,
+    /// --spp, when the samples are jittered; 1 turns it off [default: 16 for ic, 4 for path].
+    #[arg(long)]
+    pub edge_spp: Option<u32>,
     /// Output directory.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,

@@ -37,7 +37,9 @@ fn apply_sampling(args: &Args, scene: &Scene, s: &mut RenderSettings) {
     s.jitter = args.jitter.map(Switch::on);
     s.max_depth = args.max_depth;
     s.seed = args.seed;
-    s.edge_spp_factor = args.edge_spp.max(1);
+    if let Some(factor) = args.edge_spp {
+        s.edge_spp_factor = factor.max(1);
+    }
     if let Some(n) = args.light_samples {
         s.light_samples = n;
     }

@@ -188,8 +188,9 @@ impl CacheSettings {
 
 impl RenderSettings {
     /// Defaults for an integrator: `ic` anti-aliased at 16 jittered spp with 64 light and 64
-    /// glossy samples per pixel (4 per camera sample); `path` at 64 spp with one light
-    /// sample per camera sample.
+    /// glossy samples per pixel (4 per camera sample) and 16 × the samples at edge pixels
+    /// (its camera samples are cheap: the outlines then no longer rule its error); `path`
+    /// at 64 spp with one light sample per camera sample and 4 × the samples at edges.
     pub fn new(integrator: IntegratorKind) -> Self {
         let ic = integrator == IntegratorKind::IrradianceCache;
         Self {
@@ -205,7 +206,7 @@ impl RenderSettings {
             adaptive_light_samples: true,
             seed: 0,
             tile_size: 16,
-            edge_spp_factor: 4,
+            edge_spp_factor: if ic { 16 } else { 4 },
             cache: CacheSettings::default(),
         }
     }
