@@ -77,6 +77,8 @@ mod row;
 mod settings;
 mod setup;
 mod study;
+mod suite;
+mod suite_table;
 mod variant;
 
 use options::Options;
@@ -93,6 +95,9 @@ fn main() {
 /// runs, the ablations and the Hessian study from the baseline, the table, the deep check,
 /// and the report.
 fn run(options: &Options) -> Result<(), String> {
+    if let Some(suite_options) = &options.suite {
+        return suite::run(options, suite_options);
+    }
     let view = View::load(options)?;
     let reference = setup::reference(options, &view);
     let mut rows = study::path_runs(options, &view, &reference);

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache_tracer::cli::{CameraOverrides, parse_vec3};
+use irradiance_cache_tracer::measure::suite;
 
 use crate::settings::CacheRun;
 use crate::variant::Variant;
@@ -29,9 +30,18 @@ const INTERIORS: [&str; 4] = [
              converged reference"
 )]
 struct Cli {
-    /// 128² and fewer points.
+    /// 128² and fewer points (with --suite: 320 wide, the Cornell box 256²).
     #[arg(long)]
     quick: bool,
+    /// Every suite scene at the tracer's defaults against anti-aliased references
+    /// (see the bench's module doc); --width overrides every scene's width,
+    /// --reference-spp is per half.
+    #[arg(long)]
+    suite: bool,
+    /// With --suite: only these suite scenes (cornell, veach-ajar, courtyard, modern-hall,
+    /// studio).
+    #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
+    suite_scenes: Option<Vec<String>>,
     /// Any scene the example tracer loads (procedural name, .obj or Mitsuba .xml).
     #[arg(long, default_value = "cornell")]
     scene: String,
@@ -44,7 +54,7 @@ struct Cli {
     #[command(flatten)]
     camera: CameraArgs,
     /// Samples per pixel of the reference (default 1024 quick, 4096 quick on the
-    /// interiors, 8192 otherwise).
+    /// interiors, 8192 otherwise; with --suite per half, default 512 quick, 2048).
     #[arg(long)]
     reference_spp: Option<u32>,
     /// The cache runs, `a:M:N:rls[:a2[:ls[:t]]],…`: accuracy, hemisphere cells, light
@@ -135,9 +145,19 @@ impl DeepOptions {
     }
 }
 
+/// The suite mode's choices ([`crate::suite`]).
+pub struct SuiteOptions {
+    /// Samples per pixel of each half of the jittered references.
+    pub reference_spp_per_half: u32,
+    /// Only these scenes (by label), if given.
+    pub scenes: Option<Vec<String>>,
+}
+
 /// What to run, with every default resolved.
 pub struct Options {
     pub quick: bool,
+    /// `--suite`: the suite instead of the one-scene study.
+    pub suite: Option<SuiteOptions>,
     pub scene: String,
     /// Image size if given (else from the scene's film aspect, see [`crate::setup`]).
     pub width: Option<u32>,
@@ -181,8 +201,15 @@ impl From<Cli> for Options {
             (true, true) => (4096, vec![16, 64, 256]),
             (false, _) => (8192, vec![16, 64, 256, 1024]),
         };
+        let suite = cli.suite.then(|| SuiteOptions {
+            reference_spp_per_half: cli
+                .reference_spp
+                .unwrap_or(suite::reference_spp_per_half(cli.quick)),
+            scenes: cli.suite_scenes.clone(),
+        });
         Self {
             quick: cli.quick,
+            suite,
             width: cli.width,
             height: cli.height,
             camera: cli.camera,

@@ -215,7 +215,7 @@ pub fn csv(rows: &[Row]) -> String {
 
 /// `x` as a percentage with `decimals` (and a sign if `signed`); "–" for a figure a run does
 /// not have (NaN: the indirect columns of a [`SKY_RUN`]).
-fn percent(x: f64, decimals: usize, signed: bool) -> String {
+pub fn percent(x: f64, decimals: usize, signed: bool) -> String {
     match (x.is_nan(), signed) {
         (true, _) => "–".to_owned(),
         (false, true) => format!("{:+.decimals$}%", 100.0 * x),

@@ -1,13 +1,20 @@
 //! The time-vs-error harness's measures (`irradiance_cache_tracer::measure`): the worst-1 %
-//! share measures of an image's dynamic range and the noise-subtracted relative RMSE,
-//! against values known in closed form.
+//! share measures of an image's dynamic range, the noise-subtracted relative RMSE and its
+//! 9 × 9-blurred form, against values known in closed form; the suite's scenes, sizes and
+//! summary line (`irradiance_cache_tracer::measure::suite`).
 
 use irradiance_cache::glam::Vec3;
 use irradiance_cache_tracer::image::Image;
 use irradiance_cache_tracer::measure::metrics::{
-    BatchStatistics, dynamic_range_share, noise_of_average, power_noise_share, relative_rmse,
+    BatchStatistics, blurred_relative_rmse, dynamic_range_share, equal_error_speedup,
+    fit_inverse_sqrt, noise_of_average, power_noise_share, relative_rmse,
     relative_rmse_with_noise,
 };
+use irradiance_cache_tracer::measure::suite::{
+    DEFAULTS_SPP, DefaultsSpeedup, SUITE, SuiteKind, minimum_per_scene, path_ladder,
+    summary_line,
+};
+use irradiance_cache_tracer::scene::procedural::SCENE_NAMES;
 
 /// A `width` × `height` image of one grey value, with `bright` pixels of `bright_value`.
 fn image(width: u32, height: u32, bright: usize, bright_value: f32) -> Image {
@@ -127,5 +134,109 @@ fn batches_give_their_mean_and_the_variance_of_that_mean() {
     assert!(
         variance.iter().all(|&v| (v - 1.0).abs() < 1e-12),
         "{variance:?}"
+    );
+}
+
+#[test]
+fn the_blur_keeps_an_offset_and_removes_a_checkerboard() {
+    let reference = image(90, 90, 0, 1.0);
+    let none = vec![0.0; 3 * 90 * 90];
+    let mut offset = reference.clone();
+    for p in &mut offset.pixels {
+        *p += Vec3::splat(0.1);
+    }
+    let kept = blurred_relative_rmse(&offset, &reference, &none, 4);
+    assert!((kept - 0.1).abs() < 1e-6, "{kept}");
+    let mut checker = reference.clone();
+    for (i, p) in checker.pixels.iter_mut().enumerate() {
+        let sign = if (i % 90 + i / 90) % 2 == 0 { 1.0 } else { -1.0 };
+        *p += Vec3::splat(0.1 * sign);
+    }
+    let raw = relative_rmse(&checker, &reference, &none);
+    let blurred = blurred_relative_rmse(&checker, &reference, &none, 4);
+    assert!((raw - 0.1).abs() < 1e-6, "{raw}");
+    // A 9 × 9 window holds one unpaired sign: 0.1 / 81 inside, more at the clipped borders.
+    assert!(blurred < raw / 20.0 && blurred > 0.0, "{blurred} against {raw}");
+    // The reference's noise is subtracted: its variance of 0.01 per channel, over 81 pixels
+    // a window's mean carries 0.01/81, which takes the offset's 0.1 to √(0.01 − 0.01/81).
+    let noisy = vec![0.01; 3 * 90 * 90];
+    let subtracted = blurred_relative_rmse(&offset, &reference, &noisy, 4);
+    assert!(subtracted < kept && subtracted > 0.099, "{subtracted}");
+}
+
+#[test]
+fn the_equal_error_speedup_inverts_the_fit() {
+    // Path tracing on e = 0.2/√t exactly; a render of error 0.02 in 10 s: path tracing
+    // needs (0.2/0.02)² = 100 s.
+    let path: Vec<(f64, f64)> = [1.0, 4.0, 16.0]
+        .iter()
+        .map(|&t: &f64| (t, 0.2 / t.sqrt()))
+        .collect();
+    let c = fit_inverse_sqrt(&path);
+    assert!((c - 0.2).abs() < 1e-12, "{c}");
+    assert!((equal_error_speedup(c, 0.02, 10.0) - 10.0).abs() < 1e-9);
+    assert!(equal_error_speedup(c, 0.0, 10.0).is_infinite());
+}
+
+#[test]
+fn the_suite_runs_five_named_scenes_at_their_sizes() {
+    let labels: Vec<&str> = SUITE.iter().map(|s| s.label).collect();
+    assert_eq!(
+        labels,
+        ["cornell", "veach-ajar", "courtyard", "modern-hall", "studio"]
+    );
+    for s in SUITE.iter().filter_map(|s| s.procedural) {
+        assert!(SCENE_NAMES.contains(&s), "{s} is not a procedural scene");
+    }
+    // The files the repository ships are there; Modern Hall's is loaded from its path.
+    for s in &SUITE[..2] {
+        assert_eq!(s.missing_file(), None, "{}", s.label);
+    }
+    let hall = &SUITE[3];
+    assert!(hall.load_name().ends_with("modern-hall/scene.xml"));
+    let cornell = &SUITE[0];
+    assert_eq!(cornell.kind, SuiteKind::Cornell);
+    assert_eq!(cornell.size(false, None, None), (512, 512));
+    assert_eq!(cornell.size(true, None, None), (256, 256));
+    assert_eq!(cornell.size(true, Some(48), None), (48, 48));
+    let veach = &SUITE[1];
+    let film = Some((1280, 720));
+    assert_eq!(veach.size(false, None, film), (640, 360));
+    assert_eq!(veach.size(true, None, film), (320, 180));
+    assert_eq!(veach.size(true, Some(64), film), (64, 36));
+    // Without a film, square.
+    assert_eq!(SUITE[2].size(true, None, None), (320, 320));
+    assert!(DEFAULTS_SPP.iter().all(|&spp| spp >= 4));
+    assert!(path_ladder(false).len() > path_ladder(true).len());
+}
+
+#[test]
+fn the_summary_line_takes_the_least_scene_minimum_from_4_spp() {
+    let row = |scene: &str, spp, speedup| DefaultsSpeedup {
+        scene: scene.into(),
+        spp,
+        speedup,
+    };
+    let rows = [
+        row("a", 4, 0.5),
+        row("a", 16, 2.0),
+        row("a", 64, 3.0),
+        row("b", 1, 0.1),
+        row("b", 4, 5.0),
+        row("b", 16, 1.5),
+    ];
+    let minima = minimum_per_scene(&rows, 4);
+    assert_eq!(minima, vec![row("a", 4, 0.5), row("b", 16, 1.5)]);
+    assert_eq!(
+        summary_line(&minima),
+        "defaults: minimum whole-image equal-error speedup over 2 scenes: 0.50x"
+    );
+    assert_eq!(
+        summary_line(&minimum_per_scene(&rows[3..], 4)),
+        "defaults: minimum whole-image equal-error speedup over 1 scenes: 1.50x"
+    );
+    assert_eq!(
+        summary_line(&[]),
+        "defaults: minimum whole-image equal-error speedup over 0 scenes: n/a"
     );
 }

@@ -1,13 +1,18 @@
 //! The interiors of issue 10 load as intended: Veach Ajar from its Mitsuba XML (triangles,
 //! emitter, camera inside the room, the door handle's `vn` normals) and the procedural
-//! courtyard (≥ 50k triangles, a `vn` normal at every vertex, interpolated at hits).
+//! courtyard (≥ 50k triangles, a `vn` normal at every vertex, interpolated at hits); the
+//! procedural studio of issue 24 (closed but for its windows, mullions under 5 cm).
 
 use irradiance_cache::glam::Vec3;
 use irradiance_cache_tracer::light::LightSelection;
 use irradiance_cache_tracer::ray::Ray;
 use irradiance_cache_tracer::scene::Scene;
 use irradiance_cache_tracer::scene::mitsuba::{Conductors, parse_xml};
-use irradiance_cache_tracer::scene::procedural::{courtyard, veach_ajar};
+use irradiance_cache::sampler::Pcg32;
+use irradiance_cache_tracer::scene::procedural::{
+    STUDIO_MULLION_WIDTH, STUDIO_SIZE, STUDIO_WALL_DEPTH, courtyard, studio, studio_windows,
+    veach_ajar,
+};
 
 #[test]
 fn xml_tokenizer_reads_elements_attributes_and_entities() {
@@ -132,4 +137,80 @@ fn veach_ajar_glossy_turns_the_metals_into_phong_lobes() {
     assert!(floor.is_glossy() && !floor.has_diffuse());
     assert!((floor.specular.x - 0.46).abs() < 0.01, "{}", floor.specular);
     assert!((floor.exponent - 198.0).abs() < 0.5, "{}", floor.exponent);
+}
+
+#[test]
+fn the_studio_is_closed_but_for_its_windows() {
+    let scene = Scene::build(studio(), LightSelection::Power);
+    assert!(scene.lights.sky().is_some(), "lit by the sky");
+    assert!(scene.lights.triangles().is_empty(), "no emitters");
+    let windows = studio_windows();
+    let centre = 0.5 * STUDIO_SIZE;
+    let mut rng = Pcg32::new(24, 1);
+    let mut escaped = 0;
+    for _ in 0..1000 {
+        // A uniform direction on the sphere.
+        let z = 2.0 * rng.next_f32() - 1.0;
+        let phi = std::f32::consts::TAU * rng.next_f32();
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        let d = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+        if scene.intersect(&Ray::new(centre, d, 0.0)).is_some() {
+            continue;
+        }
+        escaped += 1;
+        // It left through the window wall's inner and outer faces, inside an opening.
+        assert!(d.x < 0.0, "escaped along {d}, away from the windows");
+        for x in [0.0, -STUDIO_WALL_DEPTH] {
+            let p = centre + d * ((x - centre.x) / d.x);
+            assert!(
+                windows.iter().any(|w| w.contains(p.y, p.z)),
+                "escaped along {d} through ({x}, {}, {}), outside every window",
+                p.y,
+                p.z
+            );
+        }
+    }
+    assert!(escaped > 10, "only {escaped} of 1000 rays reach the sky");
+}
+
+/// The lengths of the runs of `samples` consecutive points along a line whose ray towards
+/// −x hits the material named `name`.
+fn runs_of(scene: &Scene, name: &str, samples: impl Iterator<Item = Vec3>, step: f32) -> Vec<f32> {
+    let mut runs = vec![0.0];
+    for origin in samples {
+        let hit = scene.intersect(&Ray::new(origin, Vec3::new(-1.0, 0.0, 0.0), 0.0));
+        if hit.is_some_and(|h| scene.material(&h).name == name) {
+            *runs.last_mut().expect("one run") += step;
+        } else if runs.last() != Some(&0.0) {
+            runs.push(0.0);
+        }
+    }
+    runs.retain(|&r| r > 0.0);
+    runs
+}
+
+#[test]
+fn the_studio_windows_have_mullions_and_transoms_thinner_than_5_cm() {
+    assert!(STUDIO_MULLION_WIDTH < 0.05);
+    let scene = Scene::build(studio(), LightSelection::Power);
+    let step = 0.001;
+    for w in studio_windows() {
+        // Across the window at the middle of the lowest row of panes, and up it in the
+        // middle of the first column: the frame's border, mullions and transoms.
+        let y = w.y0 + 0.1;
+        let n = ((w.z1 - w.z0 + 0.2) / step) as u32;
+        let across = (0..n).map(|i| Vec3::new(1.0, y, w.z0 - 0.1 + step * i as f32));
+        let mullions = runs_of(&scene, "frame", across, step);
+        let z = w.z0 + 0.1;
+        let n = ((w.y1 - w.y0 + 0.02) / step) as u32;
+        let up = (0..n).map(|i| Vec3::new(1.0, w.y0 + 0.01 + step * i as f32, z));
+        let transoms = runs_of(&scene, "frame", up, step);
+        for (what, runs, least) in [("mullions", &mullions, 4), ("transoms", &transoms, 4)] {
+            assert!(runs.len() >= least, "{what}: {runs:?}");
+            assert!(
+                runs.iter().all(|&r| r < 0.05),
+                "{what} 5 cm or wider: {runs:?}"
+            );
+        }
+    }
 }

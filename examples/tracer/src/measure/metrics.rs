@@ -509,6 +509,16 @@ pub fn fit_inverse_sqrt(points: &[(f64, f64)]) -> f64 {
     mean(&logs).exp()
 }
 
+/// Path tracing's time over a render's at equal error: (c / `error`)² / `seconds`, with c
+/// from [`fit_inverse_sqrt`] (e = c/√t). Infinite for an error of 0 (below the reference's
+/// noise).
+pub fn equal_error_speedup(c: f64, error: f64, seconds: f64) -> f64 {
+    if error <= 0.0 {
+        return f64::INFINITY;
+    }
+    (c / error).powi(2) / seconds.max(1e-30)
+}
+
 /// A false-colour image of the signed relative error (x − ref)/mean(ref) of a render:
 /// red where it is too bright, blue where too dark, ±10% at full intensity.
 pub fn error_image(image: &Image, reference: &Image) -> Image {

@@ -37,6 +37,12 @@ pub fn path_settings(spp: u32, seed: u64) -> RenderSettings {
 
 /// A key naming the reference: scene, view, resolution, samples and tracer version.
 fn key(scene: &Scene, camera: &Camera, spp: u32) -> u64 {
+    key_with(scene, camera, spp, Footprint::PixelCentre)
+}
+
+/// [`key`] for either footprint: a jittered reference's key also holds the jitter flag and
+/// its batch count (a pixel-centre reference's is unchanged, so cached files stay valid).
+fn key_with(scene: &Scene, camera: &Camera, spp: u32, footprint: Footprint) -> u64 {
     let p = camera.pose;
     let settings = path_settings(spp, 0);
     let mut f = UserFingerprint::new()
@@ -55,7 +61,52 @@ fn key(scene: &Scene, camera: &Camera, spp: u32) -> u64 {
     for v in scene.sampled_vertices(256) {
         f = f.f32(v.x).f32(v.y).f32(v.z);
     }
+    if footprint == Footprint::Jittered {
+        f = f.bytes(b"jitter").u32(1).u32(footprint.batches());
+    }
     f.finish()
+}
+
+/// Where a reference's camera samples fall in each pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Footprint {
+    /// Every sample through the pixel centre ([`path_settings`]), in [`BATCHES`] batches:
+    /// the footprint of a 1-spp render.
+    PixelCentre,
+    /// Jittered over the pixel exactly as the tracer jitters a render of more than one
+    /// sample (the same camera rays, so the same box filter), in two independent halves of
+    /// different seeds ([`jittered_path_settings`]): the anti-aliased image a user sees.
+    /// The variance of the mean from two halves, (A − B)²/4 per pixel channel, is what
+    /// [`super::metrics::noise_of_average`] subtracts.
+    Jittered,
+}
+
+impl Footprint {
+    /// Independent batches the reference is rendered in.
+    pub const fn batches(self) -> u32 {
+        match self {
+            Self::PixelCentre => BATCHES,
+            Self::Jittered => 2,
+        }
+    }
+
+    /// Path-tracing settings of one batch of `spp` samples.
+    pub fn settings(self, spp: u32, seed: u64) -> RenderSettings {
+        match self {
+            Self::PixelCentre => path_settings(spp, seed),
+            Self::Jittered => jittered_path_settings(spp, seed),
+        }
+    }
+}
+
+/// The tracer's path tracing as a user gets it, jittered over the pixel (and its edge
+/// pixels refined as it does by default), `spp` samples, `seed`.
+pub fn jittered_path_settings(spp: u32, seed: u64) -> RenderSettings {
+    let mut s = RenderSettings::new(IntegratorKind::Path);
+    s.spp = spp;
+    s.jitter = Some(true);
+    s.seed = seed;
+    s
 }
 
 /// The scene's name with everything but ASCII letters and digits replaced by `-`.
@@ -65,19 +116,37 @@ fn file_safe(name: &str) -> String {
         .collect()
 }
 
-fn path_for(dir: &Path, scene: &Scene, camera: &Camera, spp: u32) -> PathBuf {
+fn path_for(dir: &Path, scene: &Scene, camera: &Camera, spp: u32, footprint: Footprint) -> PathBuf {
+    let kind = match footprint {
+        Footprint::PixelCentre => "",
+        Footprint::Jittered => "jittered-",
+    };
     dir.join(format!(
-        "reference-{}-{}x{}-{spp}spp-{:016x}.bin",
+        "reference-{kind}{}-{}x{}-{spp}spp-{:016x}.bin",
         file_safe(&scene.name),
         camera.width,
         camera.height,
-        key(scene, camera, spp)
+        key_with(scene, camera, spp, footprint)
     ))
 }
 
 /// The reference for this scene and view: loaded if cached, else rendered and cached.
+/// Through the pixel centres ([`Footprint::PixelCentre`]), `spp` in all.
 pub fn get(dir: &Path, scene: &Scene, camera: &Camera, spp: u32) -> Reference {
-    let path = path_for(dir, scene, camera, spp);
+    get_with(dir, scene, camera, spp, Footprint::PixelCentre)
+}
+
+/// The anti-aliased reference ([`Footprint::Jittered`]): two halves of `spp_per_half`
+/// samples each, loaded if cached, else rendered (its time printed) and cached.
+pub fn get_jittered(dir: &Path, scene: &Scene, camera: &Camera, spp_per_half: u32) -> Reference {
+    let footprint = Footprint::Jittered;
+    get_with(dir, scene, camera, spp_per_half * footprint.batches(), footprint)
+}
+
+/// The reference of `spp` samples in all, in `footprint`'s batches.
+fn get_with(dir: &Path, scene: &Scene, camera: &Camera, spp: u32, footprint: Footprint) -> Reference {
+    let batches = footprint.batches();
+    let path = path_for(dir, scene, camera, spp, footprint);
     if let Some(reference) = load(&path, camera) {
         println!(
             "reference: {} ({} spp, cached)",
@@ -87,15 +156,16 @@ pub fn get(dir: &Path, scene: &Scene, camera: &Camera, spp: u32) -> Reference {
         return reference;
     }
     println!(
-        "reference: rendering {} spp in {BATCHES} batches (cached afterwards in {})",
+        "reference: rendering {} spp in {batches} batches (cached afterwards in {})",
         spp,
         path.display()
     );
     let start = Instant::now();
     let pixels = (camera.width * camera.height) as usize;
     let (mut full, mut indirect) = (BatchStatistics::new(pixels), BatchStatistics::new(pixels));
-    for batch in 0..BATCHES {
-        let settings = path_settings((spp / BATCHES).max(1), 0x5eed_0000 + u64::from(batch));
+    let per_batch = (spp / batches).max(1);
+    for batch in 0..batches {
+        let settings = footprint.settings(per_batch, 0x5eed_0000 + u64::from(batch));
         let out = render(scene, camera, &settings);
         full.add(&out.image);
         indirect.add(&out.indirect);
@@ -107,9 +177,12 @@ pub fn get(dir: &Path, scene: &Scene, camera: &Camera, spp: u32) -> Reference {
         indirect: indirect_image,
         full_variance,
         indirect_variance,
-        spp: (spp / BATCHES).max(1) * BATCHES,
+        spp: per_batch * batches,
         seconds: start.elapsed().as_secs_f64(),
     };
+    if footprint == Footprint::Jittered {
+        println!("reference: rendered in {:.1} s", reference.seconds);
+    }
     if let Err(e) = save(&path, &reference) {
         eprintln!("warning: could not cache the reference: {e}");
     }

@@ -14,6 +14,7 @@
 //! | `veach-ajar-glossy` | the same with its metals (floor, hinges, handle) as Phong lobes |
 //! | `courtyard` | an arcaded cloister (> 50k triangles, smooth `vn` normals everywhere) under an open sky |
 //! | `courtyard-smooth` | the same with every vertex normal averaged over the faces around it, hard edges too |
+//! | `studio` | a painter's studio lit by the sky through mullioned windows in deep reveals, under a cove cornice |
 //!
 //! Units are metres (the Cornell box keeps its millimetres), y is up.
 
@@ -34,6 +35,7 @@ mod cracks;
 mod glossy;
 mod motion;
 mod smooth;
+mod studio;
 mod thin;
 
 pub use atrium::atrium;
@@ -43,10 +45,13 @@ pub use cracks::cracks;
 pub use glossy::glossy;
 pub use motion::motion;
 pub use smooth::smooth;
+pub use studio::{
+    STUDIO_MULLION_WIDTH, STUDIO_SIZE, STUDIO_WALL_DEPTH, WindowOpening, studio, studio_windows,
+};
 pub use thin::thin;
 
 /// The names accepted by [`procedural_scene`].
-pub const SCENE_NAMES: [&str; 12] = [
+pub const SCENE_NAMES: [&str; 13] = [
     "cornell",
     "thin",
     "cracks",
@@ -59,6 +64,7 @@ pub const SCENE_NAMES: [&str; 12] = [
     "courtyard",
     "courtyard-smooth",
     "smooth",
+    "studio",
 ];
 
 /// The directory of the scene files shipped with the examples (`examples/scenes/`).
@@ -81,6 +87,7 @@ pub fn procedural_scene(name: &str) -> Option<Result<SceneData, String>> {
         "motion" => Ok(motion()),
         "atrium" => Ok(atrium()),
         "smooth" => Ok(smooth()),
+        "studio" => Ok(studio()),
         "veach-ajar" => veach_ajar(Conductors::Diffuse),
         "veach-ajar-glossy" => veach_ajar(Conductors::Glossy),
         "courtyard" => Ok(courtyard()),
