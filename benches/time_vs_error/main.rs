@@ -10,12 +10,14 @@
 //! cargo bench --bench time_vs_error -- --scene my.obj --eye 1,1.7,6 --target 20,4,6 --fov 60
 //! cargo bench --bench time_vs_error -- --quick --variant nograd,noclamp   # a study variant
 //! cargo bench --bench time_vs_error -- --help              # every option
+//! cargo bench --bench time_vs_error -- --suite             # every suite scene, the defaults
+//! cargo bench --bench time_vs_error -- --suite --quick     # the same, 320 wide (Cornell 256²)
 //! ```
 //!
 //! The steps ([`run`]): the options ([`options`]), the scene and the reference
 //! ([`setup`]), the path-tracing runs and the cache runs ([`study`]), the ablations and
 //! the Hessian study ([`ablations`]), the deep check ([`deep`]), the table and the report
-//! ([`row`], [`report`]).
+//! ([`row`], [`report`]); the suite ([`suite`], [`suite_table`]).
 //!
 //! Prints a table (method, settings, wall s, records, relative RMSE of the indirect and of
 //! the full image; for the indirect image also the bias mean(x)/mean(ref) − 1, the share of
@@ -58,6 +60,33 @@
 //! candidates (default 0.04), `--deep-window x0,y0,x1,y1` adds every pixel of a window, and the
 //! worst-1 % share is measured with them ([`deep`]; cached per pixel under
 //! `target/time_vs_error/`).
+//!
+//! **The suite** (`--suite`, [`suite`]) measures what a user gets: every scene of
+//! [`irradiance_cache_tracer::measure::suite::SUITE`] (the Cornell box, Veach Ajar, the
+//! courtyard, Modern Hall — skipped with a note while `examples/scenes/modern-hall/scene.xml`
+//! does not exist — and the procedural `studio`, a room lit by the sky through mullioned
+//! windows under a cornice), each at 640 pixels wide at its film's aspect ratio (the Cornell
+//! box 512²; `--quick`: 320 wide, 256²; `--width W` overrides every scene's width, the
+//! Cornell box W²; `--suite-scenes a,b` runs some of them). Its references are anti-aliased:
+//! path tracing jittered over the pixel as the tracer jitters a render (the same camera
+//! rays, so the same pixel filter), in two halves of different seeds whose difference is the
+//! noise subtracted, `--reference-spp` per half (default 2048, quick 512), cached under
+//! `target/time_vs_error/` with the jitter in their key (the pixel-centre references keep
+//! theirs). Each scene's rows: first the defaults, `RenderSettings::new(IrradianceCache)`
+//! with only the sample count changed (4, 16, 64 spp, jittered as the tracer's default
+//! above 1 spp), then path tracing, jittered, at 4, 16, 64, 256 (full: and 1024) spp. Per
+//! row: wall seconds on the harness's threads (every run on the same pool, as in the study),
+//! records and records per pixel, the image pass's inserts and their share of the records,
+//! the relative RMSE of the whole image and of the indirect image (– where the records carry
+//! the sky, whose indirect image then holds direct sky light), mean / reference − 1 of the
+//! whole image, the 9 × 9-blurred relative RMSE of the whole image and of the indirect one,
+//! and for the defaults rows the equal-error speedup over path tracing on the whole image
+//! (from the c/√t fit of the path ladder, checked against log-log interpolation). One table
+//! (also `target/time_vs_error/suite/suite.csv`), each scene's least speedup over its defaults
+//! rows, and the line `defaults: minimum whole-image equal-error speedup over <N> scenes:
+//! <X>x`, the least over the scenes. Each scene's 16-spp defaults image and its reference go
+//! to `target/time_vs_error/suite/` as PNGs. A reference at full size takes hours; the CI
+//! runs only the one-scene `--quick` study.
 //!
 //! For studies, `--variant a,b,…` switches heuristics in every cache run, in order
 //! ([`variant::Variant`]): `nograd`, `norot`, `notrans`, `nolimit`, `world`, `noclamp`,

@@ -15,8 +15,8 @@ use irradiance_cache_tracer::measure::metrics::{
 };
 use irradiance_cache_tracer::measure::reference::{get_jittered, jittered_path_settings};
 use irradiance_cache_tracer::measure::suite::{
-    DEFAULTS_SPP, DefaultsSpeedup, PICTURE_SPP, SUITE, SuiteScene, minimum_per_scene,
-    path_ladder, summary_line,
+    DEFAULTS_SPP, DefaultsSpeedup, PICTURE_SPP, SUITE, SuiteScene, minimum_per_scene, path_ladder,
+    summary_line,
 };
 use irradiance_cache_tracer::render::{IntegratorKind, RenderSettings, render};
 use irradiance_cache_tracer::scene::Scene;
@@ -143,7 +143,11 @@ fn run_scene(
 
 /// The defaults rows: `RenderSettings::new(IrradianceCache)` with only the sample count
 /// changed, each of [`DEFAULTS_SPP`]; and the [`PICTURE_SPP`] run's image.
-fn defaults_rows(label: &str, view: &View, reference: &Reference) -> (Vec<SuiteRow>, Option<Image>) {
+fn defaults_rows(
+    label: &str,
+    view: &View,
+    reference: &Reference,
+) -> (Vec<SuiteRow>, Option<Image>) {
     let mut picture = None;
     let rows = DEFAULTS_SPP
         .iter()

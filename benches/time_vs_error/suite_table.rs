@@ -56,7 +56,7 @@ impl SuiteRow {
                 BLUR_RADIUS,
             ),
             pixels: output.image.width * output.image.height,
-            image_pass_inserts: output.image_pass_stats.map(|s| s.inserts as u64),
+            image_pass_inserts: output.image_pass_stats.map(|s| s.inserts),
             speedup: None,
         }
     }

@@ -7,12 +7,10 @@ use irradiance_cache::glam::Vec3;
 use irradiance_cache_tracer::image::Image;
 use irradiance_cache_tracer::measure::metrics::{
     BatchStatistics, blurred_relative_rmse, dynamic_range_share, equal_error_speedup,
-    fit_inverse_sqrt, noise_of_average, power_noise_share, relative_rmse,
-    relative_rmse_with_noise,
+    fit_inverse_sqrt, noise_of_average, power_noise_share, relative_rmse, relative_rmse_with_noise,
 };
 use irradiance_cache_tracer::measure::suite::{
-    DEFAULTS_SPP, DefaultsSpeedup, SUITE, SuiteKind, minimum_per_scene, path_ladder,
-    summary_line,
+    DEFAULTS_SPP, DefaultsSpeedup, SUITE, SuiteKind, minimum_per_scene, path_ladder, summary_line,
 };
 use irradiance_cache_tracer::scene::procedural::SCENE_NAMES;
 
@@ -149,14 +147,21 @@ fn the_blur_keeps_an_offset_and_removes_a_checkerboard() {
     assert!((kept - 0.1).abs() < 1e-6, "{kept}");
     let mut checker = reference.clone();
     for (i, p) in checker.pixels.iter_mut().enumerate() {
-        let sign = if (i % 90 + i / 90) % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if (i % 90 + i / 90) % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        };
         *p += Vec3::splat(0.1 * sign);
     }
     let raw = relative_rmse(&checker, &reference, &none);
     let blurred = blurred_relative_rmse(&checker, &reference, &none, 4);
     assert!((raw - 0.1).abs() < 1e-6, "{raw}");
     // A 9 × 9 window holds one unpaired sign: 0.1 / 81 inside, more at the clipped borders.
-    assert!(blurred < raw / 20.0 && blurred > 0.0, "{blurred} against {raw}");
+    assert!(
+        blurred < raw / 20.0 && blurred > 0.0,
+        "{blurred} against {raw}"
+    );
     // The reference's noise is subtracted: its variance of 0.01 per channel, over 81 pixels
     // a window's mean carries 0.01/81, which takes the offset's 0.1 to √(0.01 − 0.01/81).
     let noisy = vec![0.01; 3 * 90 * 90];
@@ -183,7 +188,13 @@ fn the_suite_runs_five_named_scenes_at_their_sizes() {
     let labels: Vec<&str> = SUITE.iter().map(|s| s.label).collect();
     assert_eq!(
         labels,
-        ["cornell", "veach-ajar", "courtyard", "modern-hall", "studio"]
+        [
+            "cornell",
+            "veach-ajar",
+            "courtyard",
+            "modern-hall",
+            "studio"
+        ]
     );
     for s in SUITE.iter().filter_map(|s| s.procedural) {
         assert!(SCENE_NAMES.contains(&s), "{s} is not a procedural scene");

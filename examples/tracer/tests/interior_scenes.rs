@@ -4,11 +4,11 @@
 //! procedural studio of issue 24 (closed but for its windows, mullions under 5 cm).
 
 use irradiance_cache::glam::Vec3;
+use irradiance_cache::sampler::Pcg32;
 use irradiance_cache_tracer::light::LightSelection;
 use irradiance_cache_tracer::ray::Ray;
 use irradiance_cache_tracer::scene::Scene;
 use irradiance_cache_tracer::scene::mitsuba::{Conductors, parse_xml};
-use irradiance_cache::sampler::Pcg32;
 use irradiance_cache_tracer::scene::procedural::{
     STUDIO_MULLION_WIDTH, STUDIO_SIZE, STUDIO_WALL_DEPTH, courtyard, studio, studio_windows,
     veach_ajar,
@@ -191,7 +191,6 @@ fn runs_of(scene: &Scene, name: &str, samples: impl Iterator<Item = Vec3>, step:
 
 #[test]
 fn the_studio_windows_have_mullions_and_transoms_thinner_than_5_cm() {
-    assert!(STUDIO_MULLION_WIDTH < 0.05);
     let scene = Scene::build(studio(), LightSelection::Power);
     let step = 0.001;
     for w in studio_windows() {
@@ -211,6 +210,12 @@ fn the_studio_windows_have_mullions_and_transoms_thinner_than_5_cm() {
                 runs.iter().all(|&r| r < 0.05),
                 "{what} 5 cm or wider: {runs:?}"
             );
+            // The bars are as wide as the scene says.
+            let bars = runs
+                .iter()
+                .filter(|&&r| (r - STUDIO_MULLION_WIDTH).abs() < 0.003)
+                .count();
+            assert!(bars >= 3, "{what} of {STUDIO_MULLION_WIDTH} m: {runs:?}");
         }
     }
 }

@@ -140,11 +140,23 @@ pub fn get(dir: &Path, scene: &Scene, camera: &Camera, spp: u32) -> Reference {
 /// samples each, loaded if cached, else rendered (its time printed) and cached.
 pub fn get_jittered(dir: &Path, scene: &Scene, camera: &Camera, spp_per_half: u32) -> Reference {
     let footprint = Footprint::Jittered;
-    get_with(dir, scene, camera, spp_per_half * footprint.batches(), footprint)
+    get_with(
+        dir,
+        scene,
+        camera,
+        spp_per_half * footprint.batches(),
+        footprint,
+    )
 }
 
 /// The reference of `spp` samples in all, in `footprint`'s batches.
-fn get_with(dir: &Path, scene: &Scene, camera: &Camera, spp: u32, footprint: Footprint) -> Reference {
+fn get_with(
+    dir: &Path,
+    scene: &Scene,
+    camera: &Camera,
+    spp: u32,
+    footprint: Footprint,
+) -> Reference {
     let batches = footprint.batches();
     let path = path_for(dir, scene, camera, spp, footprint);
     if let Some(reference) = load(&path, camera) {

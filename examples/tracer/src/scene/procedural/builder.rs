@@ -35,7 +35,12 @@ impl Builder {
         self.data.materials.len() as u32 - 1
     }
 
-    pub(super) fn triangle(&mut self, vertices: [Vec3; 3], normals: Option<[Vec3; 3]>, material: u32) {
+    pub(super) fn triangle(
+        &mut self,
+        vertices: [Vec3; 3],
+        normals: Option<[Vec3; 3]>,
+        material: u32,
+    ) {
         let v = &vertices;
         let normals = normals.or_else(|| {
             let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
@@ -167,7 +172,14 @@ impl Builder {
     }
 
     /// A UV sphere with smooth normals.
-    pub(super) fn sphere(&mut self, center: Vec3, radius: f32, segments: u32, rings: u32, material: u32) {
+    pub(super) fn sphere(
+        &mut self,
+        center: Vec3,
+        radius: f32,
+        segments: u32,
+        rings: u32,
+        material: u32,
+    ) {
         let n = |j: u32, k: u32| {
             let theta = PI * j as f32 / rings as f32;
             let phi = TAU * k as f32 / segments as f32;
@@ -316,10 +328,15 @@ pub(super) fn room_camera(target_y: f32) -> CameraPose {
     }
 }
 
-
 /// A triangle `a, b, c` wound so that its face normal points along `facing`.
 /// Degenerate triangles (where a spandrel meets its arch) are left out.
-pub(super) fn facing_triangle(b: &mut Builder, v: [Vec3; 3], n: Option<[Vec3; 3]>, facing: Vec3, m: u32) {
+pub(super) fn facing_triangle(
+    b: &mut Builder,
+    v: [Vec3; 3],
+    n: Option<[Vec3; 3]>,
+    facing: Vec3,
+    m: u32,
+) {
     let cross = (v[1] - v[0]).cross(v[2] - v[0]);
     if cross.length_squared() <= 1e-12 {
         return;

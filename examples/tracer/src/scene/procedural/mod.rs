@@ -134,7 +134,6 @@ pub fn veach_ajar(conductors: Conductors) -> Result<SceneData, String> {
     Ok(data)
 }
 
-
 /// `data` with every vertex normal replaced by the angle-weighted mean of the face normals of
 /// all triangles that share the vertex's position (Thürmer & Wüthrich 1998): what a modelling
 /// tool's "shade smooth" exports, hard edges included, so the shading normal leans up to 45°

@@ -130,10 +130,30 @@ fn window_wall(b: &mut Builder, x: f32, facing: Vec3, windows: &[WindowOpening],
 /// The four sides of an opening through the wall: the sill, the head and the jambs.
 fn reveals(b: &mut Builder, w: &WindowOpening, m: u32) {
     let d = -STUDIO_WALL_DEPTH;
-    b.plane(Vec3::new(d, w.y0, w.z0), Vec3::new(0.0, w.y0, w.z1), Vec3::Y, m);
-    b.plane(Vec3::new(d, w.y1, w.z0), Vec3::new(0.0, w.y1, w.z1), -Vec3::Y, m);
-    b.plane(Vec3::new(d, w.y0, w.z0), Vec3::new(0.0, w.y1, w.z0), Vec3::Z, m);
-    b.plane(Vec3::new(d, w.y0, w.z1), Vec3::new(0.0, w.y1, w.z1), -Vec3::Z, m);
+    b.plane(
+        Vec3::new(d, w.y0, w.z0),
+        Vec3::new(0.0, w.y0, w.z1),
+        Vec3::Y,
+        m,
+    );
+    b.plane(
+        Vec3::new(d, w.y1, w.z0),
+        Vec3::new(0.0, w.y1, w.z1),
+        -Vec3::Y,
+        m,
+    );
+    b.plane(
+        Vec3::new(d, w.y0, w.z0),
+        Vec3::new(0.0, w.y1, w.z0),
+        Vec3::Z,
+        m,
+    );
+    b.plane(
+        Vec3::new(d, w.y0, w.z1),
+        Vec3::new(0.0, w.y1, w.z1),
+        -Vec3::Z,
+        m,
+    );
 }
 
 /// An axis-aligned box between two corners.
@@ -151,10 +171,30 @@ fn window_frame(b: &mut Builder, w: &WindowOpening, m: u32) {
         -0.5 * (STUDIO_WALL_DEPTH - MULLION_DEPTH),
     );
     // The border, just inside the opening.
-    block(b, Vec3::new(x0, w.y0, w.z0), Vec3::new(x1, w.y0 + t, w.z1), m);
-    block(b, Vec3::new(x0, w.y1 - t, w.z0), Vec3::new(x1, w.y1, w.z1), m);
-    block(b, Vec3::new(x0, w.y0, w.z0), Vec3::new(x1, w.y1, w.z0 + t), m);
-    block(b, Vec3::new(x0, w.y0, w.z1 - t), Vec3::new(x1, w.y1, w.z1), m);
+    block(
+        b,
+        Vec3::new(x0, w.y0, w.z0),
+        Vec3::new(x1, w.y0 + t, w.z1),
+        m,
+    );
+    block(
+        b,
+        Vec3::new(x0, w.y1 - t, w.z0),
+        Vec3::new(x1, w.y1, w.z1),
+        m,
+    );
+    block(
+        b,
+        Vec3::new(x0, w.y0, w.z0),
+        Vec3::new(x1, w.y1, w.z0 + t),
+        m,
+    );
+    block(
+        b,
+        Vec3::new(x0, w.y0, w.z1 - t),
+        Vec3::new(x1, w.y1, w.z1),
+        m,
+    );
     // Mullions and transoms, centred on the pane boundaries.
     let (columns, rows) = PANES;
     for i in 1..columns {
@@ -219,7 +259,12 @@ fn cornice(b: &mut Builder, m: u32) {
             let facing = inward * (p.1 - q.1) - Vec3::Y * (q.0 - p.0);
             facing_quad(
                 b,
-                [point(p, 0.0), point(p, length), point(q, length), point(q, 0.0)],
+                [
+                    point(p, 0.0),
+                    point(p, length),
+                    point(q, length),
+                    point(q, 0.0),
+                ],
                 facing,
                 m,
             );
@@ -245,7 +290,12 @@ fn furniture(b: &mut Builder, m: u32) {
     block(b, t0, t1, m);
     let (x1, z1) = (t1.x - 0.05, t1.z - 0.05);
     for (x, z) in [(t0.x, t0.z), (x1, t0.z), (t0.x, z1), (x1, z1)] {
-        block(b, Vec3::new(x, 0.0, z), Vec3::new(x + 0.05, 0.72, z + 0.05), m);
+        block(
+            b,
+            Vec3::new(x, 0.0, z),
+            Vec3::new(x + 0.05, 0.72, z + 0.05),
+            m,
+        );
     }
     block(b, Vec3::new(5.4, 0.0, 1.0), Vec3::new(5.95, 2.0, 2.4), m);
     block(b, Vec3::new(3.0, 0.0, 6.6), Vec3::new(4.6, 0.45, 7.0), m);
