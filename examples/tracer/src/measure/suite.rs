@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use crate::cli::{DefaultSize, image_size};
+use crate::cli::scene::{DefaultSize, image_size};
 use crate::scene::procedural::scenes_dir;
 
 /// How a suite scene is sized.
