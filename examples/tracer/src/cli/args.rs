@@ -18,8 +18,9 @@ use crate::render::{IntegratorKind, SecondPass};
 #[derive(Debug, Parser)]
 #[command(name = "render", version)]
 pub struct Args {
-    /// A named scene (cornell, thin, cracks, corner, glossy, motion, atrium, veach-ajar,
-    /// veach-ajar-glossy, courtyard), or a path to an OBJ file or a Mitsuba 0.5 XML scene.
+    /// A named scene (cornell, thin, cracks, corner, glossy, motion, atrium, smooth,
+    /// veach-ajar, veach-ajar-glossy, courtyard, courtyard-smooth, studio), or a path to an
+    /// OBJ file or a Mitsuba 0.5 XML scene.
     #[arg(long, default_value = "cornell")]
     pub scene: String,
     /// Write the scene as OBJ + MTL to this path and exit.
