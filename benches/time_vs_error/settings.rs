@@ -1,6 +1,7 @@
 //! The cache runs' settings: one [`CacheRun`] of the study, turned into render settings.
 
 use crate::variant::Variant;
+use irradiance_cache::CacheConfig;
 use irradiance_cache_tracer::camera::Camera;
 use irradiance_cache_tracer::render::{IntegratorKind, RenderOutput, RenderSettings, render};
 use irradiance_cache_tracer::scene::Scene;
@@ -146,11 +147,19 @@ fn parse<T: std::str::FromStr>(s: &str) -> Result<T, String> {
     s.parse().map_err(|_| format!("cannot parse '{s}'"))
 }
 
+/// Light samples per pixel at the primary hit of the study's cache rows.
+const STUDY_LIGHT_SAMPLES: u32 = 64;
+
 /// The cache settings of a run, from the library's defaults, with `variants` switched.
 fn cache_settings(r: &CacheRun, variants: &[Variant]) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
-    // One sample through each pixel centre, the footprint of the pixel-centre references.
+    // The study's rows are single samples through the pixel centres, the footprint of the
+    // pixel-centre references, with the library's second-pass multiplier and 64 light
+    // samples per pixel: the settings their figures in docs/benchmarks.md were measured with.
+    // The suite (`--suite`) measures the tracer's defaults.
     s.spp = 1;
+    s.light_samples = STUDY_LIGHT_SAMPLES;
+    s.cache.config.second_pass_multiplier = CacheConfig::default().second_pass_multiplier;
     s.cache.config.accuracy = r.accuracy;
     s.cache.polar_cells = r.polar;
     s.cache.azimuthal_cells = r.azimuthal;
@@ -171,8 +180,7 @@ pub fn describe(s: &RenderSettings) -> String {
     let secondary = c
         .secondary
         .map_or(String::new(), |s| format!(" a2={}", s.accuracy));
-    let pixel_light_samples = if s.light_samples == RenderSettings::new(s.integrator).light_samples
-    {
+    let pixel_light_samples = if s.light_samples == STUDY_LIGHT_SAMPLES {
         String::new()
     } else {
         format!(" ls={}", s.light_samples)

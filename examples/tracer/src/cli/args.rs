@@ -45,7 +45,7 @@ pub struct Args {
     /// Maximum number of reflections along a path.
     #[arg(long, default_value_t = 16)]
     pub max_depth: u32,
-    /// Light (NEE) samples per pixel at the primary hit [default: 64 for ic, 1 per sample
+    /// Light (NEE) samples per pixel at the primary hit [default: 256 for ic, 1 per sample
     /// for path].
     #[arg(long)]
     pub light_samples: Option<u32>,
@@ -135,7 +135,7 @@ pub struct Args {
     /// What the second pass does with misses.
     #[arg(long, value_enum, default_value_t = SecondPass::Insert)]
     pub second_pass: SecondPass,
-    /// Multiplier on a in the second pass [default: the library's, 1.5].
+    /// Multiplier on a in the second pass [default: 2.5, against the library's 1.5].
     #[arg(long)]
     pub second_pass_multiplier: Option<f32>,
     /// The contrast rule's threshold t: a pixel whose records disagree by more than 1 + t

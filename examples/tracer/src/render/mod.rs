@@ -50,7 +50,8 @@ pub use cache::{build_cache, cache_fingerprint};
 pub use output::{Features, RenderOutput, Timings};
 pub use progress::ProgressBars;
 pub use settings::{
-    CacheSettings, IntegratorKind, RenderSettings, SKY_MIN_PIXELS, SecondPass, SecondarySettings,
+    CacheSettings, IntegratorKind, RenderSettings, SECOND_PASS_MULTIPLIER, SKY_MIN_PIXELS,
+    SecondPass, SecondarySettings,
 };
 
 /// Receives progress reports ([`ProgressBars`] in the `render` example; tests ignore them).

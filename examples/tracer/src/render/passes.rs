@@ -72,7 +72,7 @@ impl Renderer<'_> {
     }
 
     /// The first pass: records at the pixel centres, in waves, no image; then, with
-    /// [`CacheSettings::first_pass_edge_queries`], four sweeps over the edge pixels in the
+    /// [`CacheSettings::first_pass_edge_queries`] and jittered camera samples, four sweeps over the edge pixels in the
     /// same order, one quarter-pixel point each, so that the points of one wave stay as far
     /// apart as the pixels are (a wave whose points are neighbours samples misses that its
     /// own first record then covers).
@@ -91,7 +91,8 @@ impl Renderer<'_> {
         progress.begin("first pass", order.len() as u64);
         self.first_pass_sweep(&order, CENTRE, output, &mut |n| progress.advance(n));
         progress.end();
-        if !self.settings.cache.first_pass_edge_queries {
+        let jittered = self.settings.jitter.unwrap_or(self.settings.spp > 1);
+        if !(self.settings.cache.first_pass_edge_queries && jittered) {
             return;
         }
         let edges: Vec<[u32; 2]> = order

@@ -72,7 +72,8 @@ pub struct CacheSettings {
     /// corner rays see different surfaces, [`RenderSettings::edge_spp_factor`]'s test),
     /// besides the pixel centre: the surfaces an anti-aliased image sees inside such a
     /// pixel get their records in the first pass, in its order, instead of from the image
-    /// pass's jittered samples.
+    /// pass's jittered samples. Only for jittered images (through the pixel centres the
+    /// centre query is all the image sees).
     pub first_pass_edge_queries: bool,
 }
 
@@ -80,6 +81,12 @@ pub struct CacheSettings {
 /// courtyard (128², sky in the records) it takes the whole image's error from 2.29 % to
 /// 1.75 % for 30 % more records (docs/benchmarks.md).
 pub const SKY_MIN_PIXELS: f32 = 3.0;
+
+/// The tracer's default [`CacheConfig::second_pass_multiplier`]: 2.5 against the library's
+/// 1.5. The image pass then interpolates over more of the first pass's records, which
+/// smooths their noise and leaves fewer misses to insert; chosen over the suite of
+/// docs/benchmarks.md, where it lowered every scene's error.
+pub const SECOND_PASS_MULTIPLIER: f32 = 2.5;
 
 /// The secondary cache for the hits of record rays
 /// ([`SecondaryCache`](crate::integrator::SecondaryCache)).
@@ -111,12 +118,15 @@ impl Default for SecondarySettings {
 }
 
 impl Default for CacheSettings {
-    /// The library's defaults, two passes in best-candidate order, misses of the second pass
-    /// inserted.
+    /// The library's defaults but [`SECOND_PASS_MULTIPLIER`], two passes in best-candidate
+    /// order with edge-pixel queries, misses of the second pass inserted.
     fn default() -> Self {
         let params = StratifiedParams::default();
         Self {
-            config: CacheConfig::default(),
+            config: CacheConfig {
+                second_pass_multiplier: SECOND_PASS_MULTIPLIER,
+                ..CacheConfig::default()
+            },
             polar_cells: params.polar_cells,
             azimuthal_cells: params.azimuthal_cells,
             passes: 2,
@@ -187,8 +197,9 @@ impl CacheSettings {
 }
 
 impl RenderSettings {
-    /// Defaults for an integrator: `ic` anti-aliased at 16 jittered spp with 64 light and 64
-    /// glossy samples per pixel (4 per camera sample) and 16 × the samples at edge pixels
+    /// Defaults for an integrator: `ic` anti-aliased at 16 jittered spp with 256 light
+    /// samples per pixel (16 per camera sample, adaptive), 64 glossy paths per pixel (4 per
+    /// camera sample) and 16 × the samples at edge pixels
     /// (its camera samples are cheap: the outlines then no longer rule its error); `path`
     /// at 64 spp with one light sample per camera sample and 4 × the samples at edges.
     pub fn new(integrator: IntegratorKind) -> Self {
@@ -199,7 +210,7 @@ impl RenderSettings {
             jitter: None,
             max_depth: 16,
             rr_depth: 3,
-            light_samples: if ic { 64 } else { 1 },
+            light_samples: if ic { 256 } else { 1 },
             glossy_samples: if ic { 64 } else { 0 },
             diffuse_only_records: None,
             sky_in_cache: None,
