@@ -13,12 +13,14 @@
 //!   camera and image size, and the summary of a render;
 //! * [`bvh`]: obvhs CWBVH closest-hit and occlusion queries; [`ray`]: rays, hits and
 //!   self-intersection-free spawning; [`camera`]: pinhole camera and projected pixel size;
-//!   [`material`]: Lambertian + normalized Phong BSDF; [`light`]: emitter sampling;
+//!   [`material`]: Lambertian + normalized Phong BSDF; [`texture`]: bitmap Kd;
+//!   [`dielectric`]: smooth glass; [`light`]: emitter sampling;
 //!   [`sampling`]: warps; [`image`]: EXR/PNG output and debug images.
 
 pub mod bvh;
 pub mod camera;
 pub mod cli;
+pub mod dielectric;
 pub mod image;
 pub mod integrator;
 pub mod light;
@@ -28,3 +30,4 @@ pub mod ray;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod texture;

@@ -7,10 +7,22 @@
 //! * Emission (Ke): one-sided, leaving the front face (the side the winding's normal
 //!   points to), radiance Ke.
 //!
+//! * Texture: Kd may come from a bitmap [`Texture`] looked up at the hit's uv
+//!   ([`Material::diffuse_at`]); `diffuse` then holds the texture's mean, for surfaces without
+//!   uv and for the decisions that need one colour (is there a diffuse lobe, lobe selection).
+//! * Glass ([`Dielectric`]): a delta BSDF drawn by the integrators' path walk itself; its
+//!   [`Bsdf`] is black (no diffuse or glossy lobe), so next-event estimation, MIS and the
+//!   cache skip it.
+//!
 //! Kd + Ks is scaled down per channel where it exceeds 1 so that no material creates energy.
 
-use irradiance_cache::glam::Vec3;
+use std::sync::Arc;
+
+use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
+
+use crate::dielectric::Dielectric;
+use crate::texture::Texture;
 
 use crate::sampling::{
     Frame, cosine_hemisphere, cosine_hemisphere_pdf, luminance, next_2d, phong_lobe,
@@ -29,6 +41,10 @@ pub struct Material {
     pub exponent: f32,
     /// Emitted radiance Ke.
     pub emission: Vec3,
+    /// A bitmap for Kd, looked up at the hit's uv (`diffuse` is then its mean).
+    pub diffuse_texture: Option<Arc<Texture>>,
+    /// Smooth glass: the material is a delta BSDF (its other lobes are ignored).
+    pub dielectric: Option<Dielectric>,
 }
 
 impl Material {
@@ -40,6 +56,36 @@ impl Material {
             specular: Vec3::ZERO,
             exponent: 0.0,
             emission: Vec3::ZERO,
+            diffuse_texture: None,
+            dielectric: None,
+        }
+    }
+
+    /// Smooth glass of `int_ior` inside (behind the front face) and `ext_ior` outside.
+    pub fn glass(name: &str, int_ior: f32, ext_ior: f32) -> Self {
+        Self {
+            dielectric: Some(Dielectric::new(int_ior, ext_ior)),
+            ..Self::diffuse(name, Vec3::ZERO)
+        }
+    }
+
+    /// The same material with Kd from `texture` (and `diffuse` its mean, kept with Ks ≤ 1).
+    pub fn with_diffuse_texture(mut self, texture: Arc<Texture>) -> Self {
+        self.diffuse = texture.mean();
+        self.diffuse_texture = Some(texture);
+        self.energy_conserving()
+    }
+
+    /// Kd at texture coordinates `uv`: the texture's value there (clamped to \[0, 1\] and to
+    /// 1 − Ks per channel), or `diffuse` without a texture or uv.
+    pub fn diffuse_at(&self, uv: Option<Vec2>) -> Vec3 {
+        match (&self.diffuse_texture, uv) {
+            (Some(t), Some(uv)) => {
+                let kd = t.lookup(uv);
+                let kd = Vec3::select(kd.is_finite_mask(), kd, Vec3::ZERO);
+                kd.clamp(Vec3::ZERO, Vec3::ONE - self.specular)
+            }
+            _ => self.diffuse,
         }
     }
 
@@ -95,6 +141,11 @@ impl Material {
     /// Whether the material has a glossy lobe.
     pub fn is_glossy(&self) -> bool {
         self.specular.max_element() > 0.0
+    }
+
+    /// Whether the material is smooth glass.
+    pub fn is_dielectric(&self) -> bool {
+        self.dielectric.is_some()
     }
 
     /// Whether the material emits light.
@@ -162,18 +213,26 @@ pub struct Bsdf {
 }
 
 impl Bsdf {
-    /// The BSDF of `material` at shading normal `normal` (unit, on the side of `wo`) seen
-    /// from `wo` (unit, pointing away from the surface), restricted to `lobes`.
-    pub fn new(material: &Material, normal: Vec3, wo: Vec3, lobes: Lobes) -> Self {
+    /// The BSDF of `material` at texture coordinates `uv` and shading normal `normal` (unit,
+    /// on the side of `wo`) seen from `wo` (unit, pointing away from the surface), restricted
+    /// to `lobes`. Glass has neither lobe: its BSDF is black.
+    pub fn new(
+        material: &Material,
+        uv: Option<Vec2>,
+        normal: Vec3,
+        wo: Vec3,
+        lobes: Lobes,
+    ) -> Self {
+        let opaque = !material.is_dielectric();
         Self {
             frame: Frame::new(normal),
             wo,
-            diffuse: if lobes.diffuse {
-                material.diffuse
+            diffuse: if lobes.diffuse && opaque {
+                material.diffuse_at(uv)
             } else {
                 Vec3::ZERO
             },
-            specular: if lobes.glossy {
+            specular: if lobes.glossy && opaque {
                 material.specular
             } else {
                 Vec3::ZERO

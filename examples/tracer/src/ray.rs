@@ -1,6 +1,6 @@
 //! Rays, hits, and spawning rays off surfaces without self-intersection.
 
-use irradiance_cache::glam::Vec3;
+use irradiance_cache::glam::{Vec2, Vec3};
 
 /// A ray at a time in the shutter interval \[0, 1).
 #[derive(Clone, Copy, Debug)]
@@ -46,6 +46,8 @@ pub struct Hit {
     pub material: u32,
     /// Whether the triangle belongs to the moving object.
     pub moving: bool,
+    /// Texture coordinates, if the triangle has them.
+    pub uv: Option<Vec2>,
 }
 
 /// Offsets for spawning rays off surfaces: far enough that rounding errors of the

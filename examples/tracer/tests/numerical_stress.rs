@@ -885,6 +885,7 @@ fn an_open_scene_renders_finitely() {
     let triangle = |vertices| Triangle {
         vertices,
         normals: None,
+        uvs: None,
         material: 0,
         moving: false,
     };

@@ -24,6 +24,17 @@ impl Integrator<'_> {
         glossy_samples: u32,
         rng: &mut Pcg32,
     ) -> Radiance {
+        if self.scene.material(hit).is_dielectric() {
+            // Glass: no diffuse lobe to query the cache for, and a delta lobe that NEE cannot
+            // sample; the camera path goes on through it: max(glossy_samples, 1) paths, each
+            // re-tracing the primary ray (and so counting the hit's emission, if any).
+            let paths = glossy_samples.max(1);
+            let mut sum = Radiance::default();
+            for _ in 0..paths {
+                sum += self.path(*ray, light_samples, rng);
+            }
+            return sum.scaled(1.0 / paths as f32);
+        }
         let lights = &self.scene.lights;
         let mut out = Radiance {
             direct: self.emitted(lights, hit, None),
@@ -34,7 +45,7 @@ impl Integrator<'_> {
         }
         let material = self.scene.material(hit);
         let (normal, wo) = (hit.shading_normal, -ray.direction);
-        let bsdf = Bsdf::new(material, normal, wo, Lobes::ALL);
+        let bsdf = Bsdf::new(material, hit.uv, normal, wo, Lobes::ALL);
         let glossy = bsdf.lobes().glossy && glossy_samples > 0;
         let (time, n) = (ray.time, light_samples);
         // Both lobes also reach the lights by BSDF sampling below: the glossy lobe by paths,
@@ -42,14 +53,14 @@ impl Integrator<'_> {
         // on surfaces beside large emitters, such as the atrium's skylight well).
         if self.sky_in_cache {
             // The diffuse lobe without the dome (the records carry it), the glossy lobe with.
-            let diffuse = Bsdf::new(material, normal, wo, Lobes::DIFFUSE);
+            let diffuse = Bsdf::new(material, hit.uv, normal, wo, Lobes::DIFFUSE);
             let direct_lights = &self.scene.lights_without_sky_dome;
             let mis = BsdfStrategy::PerLobe(Lobes::DIFFUSE);
             let nee = Nee::new(direct_lights, hit, &diffuse, mis, time);
             out.direct += self.primary_direct(nee, n, rng);
             out.direct += self.diffuse_emission(direct_lights, hit, &diffuse, time, n, rng);
             if bsdf.lobes().glossy {
-                let specular = Bsdf::new(material, normal, wo, Lobes::GLOSSY);
+                let specular = Bsdf::new(material, hit.uv, normal, wo, Lobes::GLOSSY);
                 let mis = BsdfStrategy::PerLobe(if glossy { Lobes::GLOSSY } else { Lobes::NONE });
                 out.direct += self.direct(Nee::new(lights, hit, &specular, mis, time), n, rng);
             }

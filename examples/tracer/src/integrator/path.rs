@@ -6,6 +6,7 @@ use irradiance_cache::sampler::Pcg32;
 
 use super::direct::{BsdfStrategy, Nee};
 use super::{Bounce, Integrator, PathStart, Radiance};
+use crate::dielectric::Dielectric;
 use crate::material::{Bsdf, Lobes};
 use crate::ray::{Hit, Ray};
 
@@ -63,12 +64,22 @@ impl Integrator<'_> {
             let lobes = if first { first_lobes } else { Lobes::ALL };
             let at_start = first;
             first = false;
-            let bsdf = Bsdf::new(
-                self.scene.material(&hit),
-                hit.shading_normal,
-                -ray.direction,
-                lobes,
-            );
+            let material = self.scene.material(&hit);
+            if let Some(glass) = material.dielectric {
+                // A delta lobe: no next-event estimation, and the next emitter hit counts
+                // in full (no MIS: light sampling cannot find this path).
+                let Some(direction) = glass_direction(&glass, &hit, ray.direction, rng) else {
+                    break;
+                };
+                depth += 1;
+                if !self.roulette(&mut throughput, depth, rng) {
+                    break;
+                }
+                bounce = None;
+                ray = self.scene.offset.spawn(&hit, direction, ray.time);
+                continue;
+            }
+            let bsdf = Bsdf::new(material, hit.uv, hit.shading_normal, -ray.direction, lobes);
             if bsdf.is_black() {
                 break;
             }
@@ -89,16 +100,42 @@ impl Integrator<'_> {
             }
             throughput *= s.weight;
             depth += 1;
-            if depth >= self.rr_depth {
-                let survive = throughput.max_element().min(0.95);
-                if survive <= 0.0 || rng.next_f32() >= survive {
-                    break;
-                }
-                throughput /= survive;
+            if !self.roulette(&mut throughput, depth, rng) {
+                break;
             }
             bounce = Some(Bounce::at(&hit, &s));
             ray = self.scene.offset.spawn(&hit, s.direction, ray.time);
         }
         (out, first_hit)
     }
+
+    /// Russian roulette at vertex `depth` (from [`Self::rr_depth`] on): survival with
+    /// probability min(max throughput, 0.95), the survivor's throughput divided by it.
+    /// Whether the path goes on.
+    fn roulette(&self, throughput: &mut Vec3, depth: u32, rng: &mut Pcg32) -> bool {
+        if depth < self.rr_depth {
+            return true;
+        }
+        let survive = throughput.max_element().min(0.95);
+        if survive <= 0.0 || rng.next_f32() >= survive {
+            return false;
+        }
+        *throughput /= survive;
+        true
+    }
+}
+
+/// The direction a path takes at a glass hit, arriving along `incoming`: reflection or
+/// refraction by the Fresnel choice (weight 1, see [`crate::dielectric`]); `None` where the
+/// shading normal sends it to the wrong side of the geometric surface.
+pub(super) fn glass_direction(
+    glass: &Dielectric,
+    hit: &Hit,
+    incoming: Vec3,
+    rng: &mut Pcg32,
+) -> Option<Vec3> {
+    let s = glass.sample_with(-incoming, hit.shading_normal, hit.front_face, rng);
+    let side = s.direction.dot(hit.geometric_normal);
+    let valid = if s.reflected { side > 0.0 } else { side < 0.0 };
+    (valid && s.direction.is_finite()).then_some(s.direction)
 }

@@ -64,7 +64,9 @@ impl RayCaster for RecordCaster<'_> {
             let Some(hit) = scene.intersect(&traced) else {
                 return self.escaped();
             };
-            if let Some(e2) = secondary.irradiance(&hit) {
+            // Glass has no diffuse lobe to take E₂: its ray goes on as a path below.
+            let glass = scene.material(&hit).is_dielectric();
+            if let Some(e2) = secondary.irradiance(&hit).filter(|_| !glass) {
                 let radiance = self.integrator.record_hit_cached(
                     &traced,
                     &hit,

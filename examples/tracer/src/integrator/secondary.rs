@@ -79,7 +79,7 @@ impl Integrator<'_> {
             Lobes::ALL
         };
         let material = self.scene.material(hit);
-        let bsdf = Bsdf::new(material, hit.shading_normal, -ray.direction, lobes);
+        let bsdf = Bsdf::new(material, hit.uv, hit.shading_normal, -ray.direction, lobes);
         if bsdf.is_black() {
             return Vec3::ZERO;
         }

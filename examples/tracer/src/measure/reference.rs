@@ -359,7 +359,7 @@ fn render_stratified(
             let Some(hit) = scene.intersect(&Ray::new(camera.pose.eye, direction, 0.0)) else {
                 return (Vec3::ZERO, 0.0);
             };
-            let kd = scene.material(&hit).diffuse;
+            let kd = scene.diffuse_at(&hit);
             if kd == Vec3::ZERO || settings.max_depth < 2 {
                 return (Vec3::ZERO, 0.0);
             }

@@ -49,7 +49,9 @@ impl Renderer<'_> {
                             continue;
                         }
                         let r = self.scene.offset.spawn(&hit, d, 0.0);
-                        if let Some(h2) = self.scene.intersect(&r) {
+                        // Only surfaces with a diffuse lobe use E₂ (not glass or metal).
+                        let h2 = self.scene.intersect(&r);
+                        if let Some(h2) = h2.filter(|h| self.scene.material(h).has_diffuse()) {
                             out.push(
                                 QueryPoint::new(h2.position, h2.shading_normal)
                                     .with_geometric_normal(h2.geometric_normal),

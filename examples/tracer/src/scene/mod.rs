@@ -21,7 +21,7 @@ pub mod procedural;
 
 use std::path::Path;
 
-use irradiance_cache::glam::Vec3;
+use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::{Aabb, QueryPoint, Reprojection};
 
 use crate::bvh::Bvh;
@@ -38,6 +38,8 @@ pub struct Triangle {
     pub vertices: [Vec3; 3],
     /// Per-vertex shading normals, if smooth.
     pub normals: Option<[Vec3; 3]>,
+    /// Per-vertex texture coordinates (u right, v down the image), if the mesh has them.
+    pub uvs: Option<[Vec2; 3]>,
     pub material: u32,
     /// Whether it belongs to the moving object.
     pub moving: bool,
@@ -79,10 +81,10 @@ pub trait SceneFormat {
 }
 
 /// The format of a scene file by its extension: Mitsuba 0.5 XML (`.xml`, conductors as
-/// diffuse surfaces), else OBJ.
+/// glossy lobes), else OBJ.
 pub fn format_for(path: &Path) -> &'static dyn SceneFormat {
     if path.extension().is_some_and(|e| e == "xml") {
-        &mitsuba::Mitsuba(mitsuba::Conductors::Diffuse)
+        &mitsuba::Mitsuba(mitsuba::Conductors::Glossy)
     } else {
         &obj::Obj
     }
@@ -276,6 +278,23 @@ impl Scene {
         &self.materials[hit.material as usize]
     }
 
+    /// Kd at a hit: the material's texture at the hit's uv, or its plain colour.
+    pub fn diffuse_at(&self, hit: &Hit) -> Vec3 {
+        self.material(hit).diffuse_at(hit.uv)
+    }
+
+    /// The number of distinct textures the materials use.
+    pub fn texture_count(&self) -> usize {
+        let mut seen: Vec<*const crate::texture::Texture> = self
+            .materials
+            .iter()
+            .filter_map(|m| m.diffuse_texture.as_ref().map(std::sync::Arc::as_ptr))
+            .collect();
+        seen.sort_unstable();
+        seen.dedup();
+        seen.len()
+    }
+
     /// The closest hit along a ray, with moving geometry where it is at the ray's time.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let mut best = self.static_bvh.closest(ray.origin, ray.direction, ray.tmax);
@@ -312,10 +331,12 @@ impl Scene {
         let face = self.face_normals[triangle as usize];
         let front_face = face.dot(ray.direction) < 0.0;
         let geometric_normal = if front_face { face } else { -face };
+        let needs_barycentrics = tri.normals.is_some() || tri.uvs.is_some();
+        let b = needs_barycentrics.then(|| barycentrics(&tri.vertices, position - displacement));
         let shading_normal = tri
             .normals
-            .and_then(|n| {
-                let [b0, b1, b2] = barycentrics(&tri.vertices, position - displacement);
+            .zip(b)
+            .and_then(|(n, [b0, b1, b2])| {
                 let ns = (n[0] * b0 + n[1] * b1 + n[2] * b2).normalize_or_zero();
                 (ns != Vec3::ZERO).then_some(ns)
             })
@@ -326,6 +347,10 @@ impl Scene {
                     ns
                 }
             });
+        let uv = tri
+            .uvs
+            .zip(b)
+            .map(|(uv, [b0, b1, b2])| uv[0] * b0 + uv[1] * b1 + uv[2] * b2);
         Hit {
             t,
             position,
@@ -335,6 +360,7 @@ impl Scene {
             triangle,
             material: tri.material,
             moving: tri.moving,
+            uv,
         }
     }
 

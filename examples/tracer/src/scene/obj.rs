@@ -2,13 +2,15 @@
 //!
 //! MTL mapping: Kd → Lambertian reflectance (default 0.8 white), Ks/Ns → normalized Phong
 //! lobe (ignored for `illum 0` and `illum 1`, which have no highlight), Ke → emission.
+//! Texture coordinates (`vt`) are kept per vertex with v flipped (v = 0 at the image's top,
+//! as Mitsuba's `flipTexCoords` does by default); MTL texture maps are not read.
 //! Faces without a material, and every face of an OBJ whose MTL is missing, get the default
 //! white diffuse material.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use irradiance_cache::glam::Vec3;
+use irradiance_cache::glam::{Vec2, Vec3};
 
 use crate::material::Material;
 use crate::scene::{SceneData, SceneFormat, Triangle};
@@ -67,6 +69,13 @@ pub fn load_obj(path: &Path) -> Result<(SceneData, Vec<String>), String> {
             let i = 3 * i as usize;
             Vec3::new(mesh.normals[i], mesh.normals[i + 1], mesh.normals[i + 2])
         };
+        let has_uvs =
+            !mesh.texcoords.is_empty() && mesh.texcoords.len() / 2 == mesh.positions.len() / 3;
+        // v flipped: OBJ's v runs up the image, the textures' down (Mitsuba's flipTexCoords).
+        let uv = |i: u32| {
+            let i = 2 * i as usize;
+            Vec2::new(mesh.texcoords[i], 1.0 - mesh.texcoords[i + 1])
+        };
         let material = mesh
             .material_id
             .map_or(default_material, |m| (m as u32).min(default_material));
@@ -75,6 +84,7 @@ pub fn load_obj(path: &Path) -> Result<(SceneData, Vec<String>), String> {
             triangles.push(Triangle {
                 vertices: [position(a), position(b), position(c)],
                 normals: has_normals.then(|| [normal(a), normal(b), normal(c)]),
+                uvs: has_uvs.then(|| [uv(a), uv(b), uv(c)]),
                 material,
                 moving: false,
             });
@@ -113,6 +123,8 @@ fn convert_material(m: &tobj::Material) -> Material {
         },
         exponent: m.shininess.unwrap_or(0.0),
         emission,
+        diffuse_texture: None,
+        dielectric: None,
     }
     .energy_conserving()
 }

@@ -25,7 +25,7 @@ use irradiance_cache::glam::{Quat, Vec3};
 use crate::camera::CameraPose;
 use crate::light::{Sky, Sun};
 use crate::material::Material;
-use crate::scene::mitsuba::{Conductors, load_mitsuba};
+use crate::scene::mitsuba::{APPROXIMATED, Conductors, load_mitsuba};
 use crate::scene::obj::load_obj;
 use crate::scene::{Motion, SceneData, Triangle};
 
@@ -96,11 +96,12 @@ pub fn cornell() -> Result<SceneData, String> {
 
 /// Veach Ajar (Bitterli's Mitsuba 0.5 version, CC0), read from
 /// `examples/scenes/veach-ajar/scene.xml` with its own camera and 16:9 film. Warnings are
-/// errors: the shipped copy loads cleanly.
+/// errors: the shipped copy loads cleanly (the loader's [`APPROXIMATED`] note aside, which
+/// the scene's README documents).
 pub fn veach_ajar(conductors: Conductors) -> Result<SceneData, String> {
     let path = scenes_dir().join("veach-ajar/scene.xml");
     let (mut data, warnings) = load_mitsuba(&path, conductors)?;
-    if let Some(w) = warnings.first() {
+    if let Some(w) = warnings.iter().find(|w| !w.starts_with(APPROXIMATED)) {
         return Err(w.clone());
     }
     data.name = match conductors {
@@ -147,6 +148,7 @@ impl Builder {
         self.data.triangles.push(Triangle {
             vertices,
             normals,
+            uvs: None,
             material,
             moving: self.moving,
         });
