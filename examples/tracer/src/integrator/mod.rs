@@ -13,6 +13,11 @@
 //! without double counting. Russian roulette starts after [`Integrator::rr_depth`] bounces
 //! with survival probability min(max throughput, 0.95).
 //!
+//! Glass ([`crate::dielectric`]) is a delta lobe: at a glass vertex the walk takes no light
+//! sample and picks reflection or refraction by the Fresnel reflectance (weight 1), and the
+//! emitter or sky it reaches next counts in full (light sampling cannot find that path, so
+//! there is nothing to weigh it against).
+//!
 //! Vertex k of a path is its k-th surface hit (0: seen from the camera). Light is *direct*
 //! if it reflects at most once before reaching the camera: emission at vertices 0 and 1 and
 //! NEE at vertex 0. Everything else is *indirect*; [`Radiance`] keeps the two apart, so both
@@ -25,7 +30,8 @@
 //! *indirect* light only: [`RecordCaster`] returns, for each hemisphere ray, the radiance
 //! leaving the surface it hits **excluding that surface's emission** (and the sky seen
 //! directly) — that light is the primary hit's direct lighting, already counted by NEE.
-//! With [`Integrator::sky_in_cache`] the records carry the sky's dome instead: their rays
+//! At a glass hit `ic` queries no cache (glass has no diffuse lobe) and continues the camera
+//! path through it. With [`Integrator::sky_in_cache`] the records carry the sky's dome instead: their rays
 //! that escape see it, and the primary hit's diffuse lobe samples only the emitters and the
 //! sun.
 //!

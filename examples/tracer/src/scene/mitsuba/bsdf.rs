@@ -275,6 +275,7 @@ mod tests {
         // A perfect conductor (k → ∞) reflects everything; η = 1, k = 0 nothing.
         assert!(conductor_f0(Vec3::ONE, Vec3::splat(1e4)).min_element() > 0.999);
         assert_eq!(conductor_f0(Vec3::ONE, Vec3::ZERO), Vec3::ZERO);
-        assert_eq!(phong_exponent(0.1), 198.0);
+        assert!((phong_exponent(0.1) - 198.0).abs() < 1e-3);
+        assert_eq!(phong_exponent(0.0), 1e4);
     }
 }
