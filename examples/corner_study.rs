@@ -197,6 +197,7 @@ fn sunlit_corner() -> SceneData {
             triangles.push(Triangle {
                 vertices,
                 normals: None,
+                uvs: None,
                 material: 0,
                 moving: false,
             });

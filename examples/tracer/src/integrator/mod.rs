@@ -16,7 +16,9 @@
 //! Glass ([`crate::dielectric`]) is a delta lobe: at a glass vertex the walk takes no light
 //! sample and picks reflection or refraction by the Fresnel reflectance (weight 1), and the
 //! emitter or sky it reaches next counts in full (light sampling cannot find that path, so
-//! there is nothing to weigh it against).
+//! there is nothing to weigh it against). Rays restricted to some lobes (a record ray with
+//! `diffuse_only`) pass through glass all the same: the restriction is on the lobes of the
+//! surface they shade, and glass shades nothing.
 //!
 //! Vertex k of a path is its k-th surface hit (0: seen from the camera). Light is *direct*
 //! if it reflects at most once before reaching the camera: emission at vertices 0 and 1 and

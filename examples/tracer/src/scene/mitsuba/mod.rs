@@ -8,7 +8,7 @@
 //!   for `fovAxis` x it is 2 atan(tan(fov/2) · h/w) at the film's aspect ratio.
 //! * `<transform>`: `matrix` (16 values, row-major), `translate`, `scale`, `rotate` and
 //!   `lookat`, each applied after the ones before it (T ← op · T), as in Mitsuba.
-//! * `<bsdf>` ([`bsdf`](self::bsdf)): `twosided` (the tracer's surfaces are two-sided anyway),
+//! * `<bsdf>` (`bsdf.rs`): `twosided` (the tracer's surfaces are two-sided anyway),
 //!   `diffuse` (`reflectance` as `rgb`, `spectrum`, or a texture), `plastic`/`roughplastic`
 //!   (Kd = `diffuseReflectance` under a normalized Phong lobe of Ks = sR · F₀, F₀ =
 //!   ((η − 1)/(η + 1))² for η = intIOR/extIOR, 0.04 at 1.5), `conductor`/`roughconductor`
@@ -23,7 +23,7 @@
 //!   bilinear, repeating) and looked up at the hit's uv; a bitmap whose file is missing
 //!   becomes the plain colour [`bitmap_colour`] (Veach Ajar's images are not shipped), a
 //!   `checkerboard` its two colours' mean.
-//! * `<shape>` ([`shape`](self::shape)): `obj` (a file relative to the XML, loaded with
+//! * `<shape>` (`shape.rs`): `obj` (a file relative to the XML, loaded with
 //!   [`load_obj`](crate::scene::obj::load_obj), uv from `vt`), `rectangle` (\[−1, 1\]² in
 //!   the z = 0 plane, front +z) and `disk` (the unit disk in z = 0, front +z, as a fan of
 //!   [`DISK_SEGMENTS`] triangles of area π), each with `toWorld`, a `<ref id>` or inline
