@@ -307,7 +307,7 @@ fn indirect_irradiance(
                 let Some(hit) = scene.intersect(&ray) else {
                     return Vec3::ZERO;
                 };
-                let kd = scene.material(&hit).diffuse;
+                let kd = scene.diffuse_at(&hit);
                 let e = sampler.sample(&QueryPoint::new(hit.position, hit.shading_normal));
                 kd * std::f32::consts::FRAC_1_PI * e.irradiance
             },

@@ -61,6 +61,7 @@ fn loads_every_mesh_and_light_with_one_approximation_note() {
     }
 
     let scene = Scene::build(data, LightSelection::Power);
+    assert_eq!(scene.texture_count(), 3);
     println!(
         "Modern Hall: {} triangles after dropping degenerate ones",
         scene.triangle_count()

@@ -18,13 +18,19 @@ fn yes_no(b: bool) -> &'static str {
     if b { "yes" } else { "no" }
 }
 
-/// The scene line: its size, its sky and motion, and the time it took to load and build.
+/// The scene line: its size, its textures, sky and motion, and the time it took to load and
+/// build.
 pub fn scene_line(scene: &Scene, features: &SceneFeatures, setup: Duration) -> String {
+    let textures = match scene.texture_count() {
+        0 => String::new(),
+        n => format!(", {n} textures"),
+    };
     format!(
-        "scene '{}': {} triangles, {} materials, {} emissive triangles{}{}; loaded and built in {:.2} s\n",
+        "scene '{}': {} triangles, {} materials{}, {} emissive triangles{}{}; loaded and built in {:.2} s\n",
         scene.name,
         scene.triangle_count(),
         scene.materials.len(),
+        textures,
         scene.lights.triangles().len(),
         if features.sky { ", sky" } else { "" },
         if features.motion {
