@@ -6,10 +6,9 @@
 //!   between ωi and the mirror direction of ωo. Its directional albedo never exceeds Ks.
 //! * Emission (Ke): one-sided, leaving the front face (the side the winding's normal
 //!   points to), radiance Ke.
-//!
 //! * Texture: Kd may come from a bitmap [`Texture`] looked up at the hit's uv
 //!   ([`Material::diffuse_at`]); `diffuse` then holds the texture's mean, for surfaces without
-//!   uv and for the decisions that need one colour (is there a diffuse lobe, lobe selection).
+//!   uv and for the decisions made per material (whether it has a diffuse lobe).
 //! * Glass ([`Dielectric`]): a delta BSDF drawn by the integrators' path walk itself; its
 //!   [`Bsdf`] is black (no diffuse or glossy lobe), so next-event estimation, MIS and the
 //!   cache skip it.
@@ -22,12 +21,11 @@ use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
 
 use crate::dielectric::Dielectric;
-use crate::texture::Texture;
-
 use crate::sampling::{
     Frame, cosine_hemisphere, cosine_hemisphere_pdf, luminance, next_2d, phong_lobe,
     phong_lobe_pdf, reflect,
 };
+use crate::texture::Texture;
 
 /// A surface material (the MTL subset the tracer understands).
 #[derive(Clone, Debug, PartialEq)]
