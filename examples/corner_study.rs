@@ -197,6 +197,7 @@ fn sunlit_corner() -> SceneData {
             triangles.push(Triangle {
                 vertices,
                 normals: None,
+                uvs: None,
                 material: 0,
                 moving: false,
             });
@@ -307,7 +308,7 @@ fn indirect_irradiance(
                 let Some(hit) = scene.intersect(&ray) else {
                     return Vec3::ZERO;
                 };
-                let kd = scene.material(&hit).diffuse;
+                let kd = scene.diffuse_at(&hit);
                 let e = sampler.sample(&QueryPoint::new(hit.position, hit.shading_normal));
                 kd * std::f32::consts::FRAC_1_PI * e.irradiance
             },

@@ -49,6 +49,7 @@ impl Builder {
         self.data.triangles.push(Triangle {
             vertices,
             normals,
+            uvs: None,
             material,
             moving: self.moving,
         });
