@@ -168,6 +168,10 @@ pub struct Args {
     /// --spp, when the samples are jittered; 1 turns it off [default: 16 for ic, 4 for path].
     #[arg(long)]
     pub edge_spp: Option<u32>,
+    /// At least this many camera samples at edge pixels, when jittered [default: 256 for
+    /// ic, 0 for path].
+    #[arg(long)]
+    pub edge_min_spp: Option<u32>,
     /// Output directory.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,

@@ -40,6 +40,9 @@ fn apply_sampling(args: &Args, scene: &Scene, s: &mut RenderSettings) {
     if let Some(factor) = args.edge_spp {
         s.edge_spp_factor = factor.max(1);
     }
+    if let Some(min) = args.edge_min_spp {
+        s.edge_min_spp = min;
+    }
     if let Some(n) = args.light_samples {
         s.light_samples = n;
     }

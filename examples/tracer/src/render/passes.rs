@@ -194,7 +194,7 @@ impl Renderer<'_> {
                 .map(|((_, primary, mut rng), e)| {
                     // A query whose answer failed is shaded without indirect diffuse.
                     let e = primary.query.map(|_| e.unwrap_or(Vec3::ZERO));
-                    self.shade(&primary, e, &mut rng)
+                    self.shade(&primary, e, spp, &mut rng)
                 })
                 .collect();
             for (pixel_samples, &[x, y]) in shaded.chunks(spp as usize).zip(wave) {

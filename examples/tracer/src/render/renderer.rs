@@ -239,11 +239,13 @@ impl<'a> Renderer<'a> {
         Primary { ray, hit, query }
     }
 
-    /// Shades a camera sample given its cached irradiance.
+    /// Shades a camera sample, one of its pixel's `camera_samples`, given its cached
+    /// irradiance.
     pub(super) fn shade(
         &self,
         primary: &Primary,
         irradiance: Option<Vec3>,
+        camera_samples: u32,
         rng: &mut Pcg32,
     ) -> Radiance {
         let Some(hit) = &primary.hit else {
@@ -253,8 +255,8 @@ impl<'a> Renderer<'a> {
             &primary.ray,
             hit,
             irradiance,
-            self.settings.per_sample(self.settings.light_samples),
-            self.settings.per_sample(self.settings.glossy_samples),
+            RenderSettings::per_sample(self.settings.light_samples, camera_samples),
+            RenderSettings::per_sample(self.settings.glossy_samples, camera_samples),
             rng,
         )
     }

@@ -181,6 +181,10 @@ pub struct RenderSettings {
     /// objects' outlines, which rule a jittered image's error. The test uses its own rays,
     /// not the pixel's samples, so the refined estimate stays unbiased.
     pub edge_spp_factor: u32,
+    /// At least this many camera samples at an edge pixel when the samples are jittered (0:
+    /// `edge_spp_factor` alone decides). The outlines' coverage noise does not fall with the
+    /// cache's other errors, so a 4-spp `ic` image would otherwise be ruled by it.
+    pub edge_min_spp: u32,
     pub cache: CacheSettings,
 }
 
@@ -199,7 +203,7 @@ impl CacheSettings {
 impl RenderSettings {
     /// Defaults for an integrator: `ic` anti-aliased at 16 jittered spp with 256 light
     /// samples per pixel (16 per camera sample, adaptive), 64 glossy paths per pixel (4 per
-    /// camera sample) and 16 × the samples at edge pixels
+    /// camera sample) and 16 × the samples, at least 256, at edge pixels
     /// (its camera samples are cheap: the outlines then no longer rule its error); `path`
     /// at 64 spp with one light sample per camera sample and 4 × the samples at edges.
     pub fn new(integrator: IntegratorKind) -> Self {
@@ -218,12 +222,14 @@ impl RenderSettings {
             seed: 0,
             tile_size: 16,
             edge_spp_factor: if ic { 16 } else { 4 },
+            edge_min_spp: if ic { 256 } else { 0 },
             cache: CacheSettings::default(),
         }
     }
 
-    /// Per camera sample: ⌈n / spp⌉, at least 1.
-    pub(super) fn per_sample(&self, n: u32) -> u32 {
-        n.div_ceil(self.spp.max(1)).max(1)
+    /// Per camera sample of a pixel that takes `camera_samples` of them: ⌈n / camera_samples⌉,
+    /// at least 1, so an edge pixel's extra samples share its light and glossy samples.
+    pub(super) fn per_sample(n: u32, camera_samples: u32) -> u32 {
+        n.div_ceil(camera_samples.max(1)).max(1)
     }
 }

@@ -7,7 +7,7 @@ use irradiance_cache::{HemisphereSampler, QueryPoint, QueryReuse, StratifiedSamp
 use rayon::prelude::*;
 
 use super::renderer::Renderer;
-use super::{IntegratorKind, Progress, RenderOutput};
+use super::{IntegratorKind, Progress, RenderOutput, RenderSettings};
 use crate::integrator::Radiance;
 use crate::ray::Ray;
 
@@ -116,8 +116,9 @@ impl Renderer<'_> {
     }
 
     /// The mean radiance of a pixel's camera samples: `spp` of them, times
-    /// [`RenderSettings::edge_spp_factor`](super::RenderSettings::edge_spp_factor) at an
-    /// edge of jittered samples.
+    /// [`RenderSettings::edge_spp_factor`](super::RenderSettings::edge_spp_factor) (at least
+    /// [`RenderSettings::edge_min_spp`](super::RenderSettings::edge_min_spp)) at an edge of
+    /// jittered samples.
     fn render_pixel<P>(&self, worker: &mut Worker, samplers: &P, pixel: [u32; 2]) -> Radiance
     where
         for<'p> &'p P: HemisphereSampler,
@@ -126,7 +127,7 @@ impl Renderer<'_> {
         let jittered = self.settings.jitter.unwrap_or(base_spp > 1);
         let refine = jittered && self.settings.edge_spp_factor > 1;
         let spp = if refine && self.is_edge(pixel) {
-            base_spp * self.settings.edge_spp_factor
+            (base_spp * self.settings.edge_spp_factor).max(self.settings.edge_min_spp)
         } else {
             base_spp
         };
@@ -134,19 +135,21 @@ impl Renderer<'_> {
         let mut sum = Radiance::default();
         for i in 0..spp {
             let ray = self.camera_ray(pixel, i, &mut rng);
-            sum += self.li(worker, samplers, ray, pixel, &mut rng);
+            sum += self.li(worker, samplers, ray, pixel, spp, &mut rng);
         }
         worker.reuse.clear();
         sum.scaled(1.0 / spp as f32)
     }
 
-    /// The radiance along a camera ray through `pixel`, by the render's integrator.
+    /// The radiance along a camera ray through `pixel`, one of its `camera_samples`, by the
+    /// render's integrator.
     fn li<P>(
         &self,
         worker: &mut Worker,
         samplers: &P,
         ray: Ray,
         pixel: [u32; 2],
+        camera_samples: u32,
         rng: &mut Pcg32,
     ) -> Radiance
     where
@@ -154,13 +157,14 @@ impl Renderer<'_> {
     {
         match self.settings.integrator {
             IntegratorKind::Path => {
-                let light_samples = self.settings.per_sample(self.settings.light_samples);
+                let light_samples =
+                    RenderSettings::per_sample(self.settings.light_samples, camera_samples);
                 self.integrator.path(ray, light_samples, rng)
             }
             IntegratorKind::IrradianceCache => {
                 let primary = self.primary(ray, pixel);
                 let e = primary.query.map(|q| self.irradiance(worker, samplers, &q));
-                self.shade(&primary, e, rng)
+                self.shade(&primary, e, camera_samples, rng)
             }
         }
     }
