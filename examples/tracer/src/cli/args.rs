@@ -56,8 +56,8 @@ pub struct Args {
     /// Glossy paths per pixel at the primary hit, ic only [default: 64].
     #[arg(long)]
     pub glossy_samples: Option<u32>,
-    /// Shade the hits of record rays diffuse only [default: on when the scene has glossy
-    /// materials].
+    /// Shade the hits of record rays diffuse only (drops their glossy and specular light:
+    /// biased where it matters) [default: off].
     #[arg(long, value_enum)]
     pub diffuse_only_records: Option<Switch>,
     /// Records carry the sky's dome: the primary hit's diffuse lobe then samples only the

@@ -20,7 +20,8 @@
 //!   answer — which shows the artifacts the first pass removes.
 //!
 //! # Features enabled only when needed
-//! * glossy materials → records are shaded diffuse only ([`SampleRay::diffuse_only`]);
+//! * records shaded diffuse only ([`SampleRay::diffuse_only`]) only when asked for
+//!   (`diffuse_only_records`): it drops the glossy and specular light record rays carry;
 //! * a moving object → queries carry the sample time and hits on the object are reprojected
 //!   to t = 0 ([`Reprojection`]);
 //! * more than one sample per pixel → last-query reuse ([`QueryReuse`]) per tile worker.

@@ -161,7 +161,10 @@ pub struct RenderSettings {
     pub light_samples: u32,
     /// Glossy paths per pixel at the primary hit (`ic`), split like `light_samples`.
     pub glossy_samples: u32,
-    /// Shade record rays diffuse only (`None`: when the scene has glossy materials).
+    /// Shade record rays diffuse only (`None`: when the scene has glossy materials; default
+    /// `Some(false)`). The class's shortcut drops the glossy and specular light that record
+    /// rays would carry, which biases the records where that light matters (Modern Hall:
+    /// −1 % on the whole image).
     pub diffuse_only_records: Option<bool>,
     /// `ic`: records carry the sky's dome ([`Integrator::sky_in_cache`]; `None`: when the
     /// scene has a sky). The indirect image then holds the cached term, Kd/π · E, dome
@@ -216,7 +219,7 @@ impl RenderSettings {
             rr_depth: 3,
             light_samples: if ic { 256 } else { 1 },
             glossy_samples: if ic { 64 } else { 0 },
-            diffuse_only_records: None,
+            diffuse_only_records: Some(false),
             sky_in_cache: None,
             adaptive_light_samples: true,
             seed: 0,
