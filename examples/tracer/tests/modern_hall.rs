@@ -337,3 +337,15 @@ fn a_tiny_render_is_finite_and_lit_and_ic_goes_through_glass() {
         .total();
     assert!(l.is_finite() && l.min_element() >= 0.0, "{l}");
 }
+
+/// `--scene modern-hall` is the shipped file as a path loads it.
+#[test]
+fn the_named_scene_is_the_shipped_file() {
+    let named = irradiance_cache_tracer::scene::procedural::procedural_scene("modern-hall")
+        .expect("a known name")
+        .expect("loads");
+    let (file, _) = modern_hall();
+    assert_eq!(named.name, file.name);
+    assert_eq!(named.triangles.len(), file.triangles.len());
+    assert!(named.camera.is_some());
+}

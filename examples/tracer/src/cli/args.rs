@@ -19,8 +19,8 @@ use crate::render::{IntegratorKind, SecondPass};
 #[command(name = "render", version)]
 pub struct Args {
     /// A named scene (cornell, thin, cracks, corner, glossy, motion, atrium, smooth,
-    /// veach-ajar, veach-ajar-glossy, courtyard, courtyard-smooth, studio), or a path to an
-    /// OBJ file or a Mitsuba 0.5 XML scene.
+    /// veach-ajar, veach-ajar-glossy, modern-hall, courtyard, courtyard-smooth, studio), or a
+    /// path to an OBJ file or a Mitsuba 0.5 XML scene.
     #[arg(long, default_value = "cornell")]
     pub scene: String,
     /// Write the scene as OBJ + MTL to this path and exit.
@@ -53,7 +53,7 @@ pub struct Args {
     /// pixel takes (penumbrae more, lit walls fewer); off: the same count everywhere.
     #[arg(long, value_enum, default_value_t = Switch::On)]
     pub adaptive_light_samples: Switch,
-    /// Glossy paths per pixel at the primary hit, ic only [default: 64].
+    /// Glossy paths per pixel at the primary hit, ic only [default: 256].
     #[arg(long)]
     pub glossy_samples: Option<u32>,
     /// Shade the hits of record rays diffuse only (drops their glossy and specular light:

@@ -50,7 +50,9 @@ fn apply_sampling(args: &Args, scene: &Scene, s: &mut RenderSettings) {
     if let Some(n) = args.glossy_samples {
         s.glossy_samples = n;
     }
-    s.diffuse_only_records = args.diffuse_only_records.map(Switch::on);
+    if let Some(switch) = args.diffuse_only_records {
+        s.diffuse_only_records = Some(switch.on());
+    }
     s.sky_in_cache = args.sky_in_cache.map(Switch::on);
 }
 

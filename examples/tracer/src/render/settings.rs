@@ -205,7 +205,7 @@ impl CacheSettings {
 
 impl RenderSettings {
     /// Defaults for an integrator: `ic` anti-aliased at 16 jittered spp with 256 light
-    /// samples per pixel (16 per camera sample, adaptive), 64 glossy paths per pixel (4 per
+    /// samples per pixel (16 per camera sample, adaptive), 256 glossy paths per pixel (16 per
     /// camera sample) and 16 × the samples, at least 256, at edge pixels
     /// (its camera samples are cheap: the outlines then no longer rule its error); `path`
     /// at 64 spp with one light sample per camera sample and 4 × the samples at edges.
@@ -218,7 +218,7 @@ impl RenderSettings {
             max_depth: 16,
             rr_depth: 3,
             light_samples: if ic { 256 } else { 1 },
-            glossy_samples: if ic { 64 } else { 0 },
+            glossy_samples: if ic { 256 } else { 0 },
             diffuse_only_records: Some(false),
             sky_in_cache: None,
             adaptive_light_samples: true,

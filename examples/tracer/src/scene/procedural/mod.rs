@@ -12,6 +12,7 @@
 //! | `smooth` | coarse meshes with vertex normals (sphere, torus, arch) in a sky-lit room |
 //! | `veach-ajar` | Bitterli's Mitsuba scene (`examples/scenes/veach-ajar/`): a room lit through a door left ajar |
 //! | `veach-ajar-glossy` | the same with its metals (floor, hinges, handle) as Phong lobes |
+//! | `modern-hall` | NewSee2l035's Modern Hall (`examples/scenes/modern-hall/`, CC-BY): 13 area lights, textures, glossy floor, metal, glass |
 //! | `courtyard` | an arcaded cloister (> 50k triangles, smooth `vn` normals everywhere) under an open sky |
 //! | `courtyard-smooth` | the same with every vertex normal averaged over the faces around it, hard edges too |
 //! | `studio` | a painter's studio lit by the sky through mullioned windows in deep reveals, under a cove cornice |
@@ -51,7 +52,7 @@ pub use studio::{
 pub use thin::thin;
 
 /// The names accepted by [`procedural_scene`].
-pub const SCENE_NAMES: [&str; 13] = [
+pub const SCENE_NAMES: [&str; 14] = [
     "cornell",
     "thin",
     "cracks",
@@ -61,6 +62,7 @@ pub const SCENE_NAMES: [&str; 13] = [
     "atrium",
     "veach-ajar",
     "veach-ajar-glossy",
+    "modern-hall",
     "courtyard",
     "courtyard-smooth",
     "smooth",
@@ -75,7 +77,8 @@ pub fn scenes_dir() -> &'static Path {
 /// The scene called `name`, or `None` for an unknown name.
 ///
 /// # Errors
-/// Only the scenes read from `examples/scenes/` (`cornell`, `veach-ajar`) can fail, if
+/// Only the scenes read from `examples/scenes/` (`cornell`, `veach-ajar`, `modern-hall`)
+/// can fail, if
 /// their files cannot be loaded.
 pub fn procedural_scene(name: &str) -> Option<Result<SceneData, String>> {
     Some(match name {
@@ -90,6 +93,7 @@ pub fn procedural_scene(name: &str) -> Option<Result<SceneData, String>> {
         "studio" => Ok(studio()),
         "veach-ajar" => veach_ajar(Conductors::Diffuse),
         "veach-ajar-glossy" => veach_ajar(Conductors::Glossy),
+        "modern-hall" => modern_hall(),
         "courtyard" => Ok(courtyard()),
         "courtyard-smooth" => Ok(smoothed(courtyard(), "courtyard-smooth")),
         _ => return None,
@@ -115,6 +119,19 @@ pub fn cornell() -> Result<SceneData, String> {
     data.name = "cornell".into();
     data.camera = Some(CORNELL_CAMERA);
     Ok(data)
+}
+
+/// The Modern Hall (NewSee2l035, CC-BY 3.0; Bitterli's Mitsuba 0.5 version), read from
+/// `examples/scenes/modern-hall/scene.xml` with its metals as Phong lobes, as a path to the
+/// file loads it. Warnings are errors but the loader's [`APPROXIMATED`] note, which the
+/// scene's README documents.
+pub fn modern_hall() -> Result<SceneData, String> {
+    let path = scenes_dir().join("modern-hall/scene.xml");
+    let (data, warnings) = load_mitsuba(&path, Conductors::Glossy)?;
+    match warnings.iter().find(|w| !w.starts_with(APPROXIMATED)) {
+        Some(w) => Err(w.clone()),
+        None => Ok(data),
+    }
 }
 
 /// Veach Ajar (Bitterli's Mitsuba 0.5 version, CC0), read from
