@@ -8,6 +8,22 @@ use rayon::prelude::*;
 
 use super::renderer::Renderer;
 use super::{IntegratorKind, Progress, RenderOutput, RenderSettings};
+
+/// Edge pixels where a light (an emitter or the sky) meets a surface take this many times an
+/// edge pixel's samples: their coverage contrast, tens of times the surfaces', rules an
+/// anti-aliased image's error (the Cornell box's emitter outline).
+const LIGHT_OUTLINE_FACTOR: u32 = 4;
+
+/// What the corner rays of a pixel see ([`Renderer::edge`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Edge {
+    /// One surface (or the sky everywhere).
+    None,
+    /// Different surfaces.
+    Surfaces,
+    /// A light beside a surface that does not emit.
+    Light,
+}
 use crate::integrator::Radiance;
 use crate::ray::Ray;
 
@@ -75,7 +91,14 @@ impl Renderer<'_> {
 
     /// Whether rays through the corners of `pixel` see different things
     /// ([`RenderSettings::edge_spp_factor`]).
-    pub(super) fn is_edge(&self, [x, y]: [u32; 2]) -> bool {
+    pub(super) fn is_edge(&self, pixel: [u32; 2]) -> bool {
+        self.edge(pixel) != Edge::None
+    }
+
+    /// What rays through the corners of `pixel` see: one surface, different surfaces
+    /// (materials, emission, or depths more than 10 % apart), or a light (an emitter or the
+    /// sky) beside a surface that does not emit.
+    pub(super) fn edge(&self, [x, y]: [u32; 2]) -> Edge {
         let seen = |dx: u32, dy: u32| {
             let p = Vec2::new((x + dx) as f32, (y + dy) as f32);
             let ray = Ray::new(self.camera.pose.eye, self.camera.direction(p), 0.0);
@@ -84,16 +107,20 @@ impl Renderer<'_> {
                 (hit.material, emits, hit.t)
             })
         };
-        let first = seen(0, 0);
-        [(1, 0), (0, 1), (1, 1)]
-            .iter()
-            .any(|&(dx, dy)| match (first, seen(dx, dy)) {
-                (None, None) => false,
-                (Some((m0, e0, t0)), Some((m, e, t))) => {
-                    m != m0 || e != e0 || (t - t0).abs() > 0.1 * t.min(t0)
-                }
-                _ => true,
-            })
+        let corners = [seen(0, 0), seen(1, 0), seen(0, 1), seen(1, 1)];
+        let sky = self.scene.lights.sky().is_some();
+        let lit = |c: &Option<(u32, bool, f32)>| c.map_or(sky, |(_, emits, _)| emits);
+        if corners.iter().any(lit) && !corners.iter().all(lit) {
+            return Edge::Light;
+        }
+        let differs = corners[1..].iter().any(|c| match (corners[0], c) {
+            (None, None) => false,
+            (Some((m0, e0, t0)), Some((m, e, t))) => {
+                m0 != *m || e0 != *e || (t - t0).abs() > 0.1 * t.min(t0)
+            }
+            _ => true,
+        });
+        if differs { Edge::Surfaces } else { Edge::None }
     }
 
     /// The mean radiance of every pixel of a tile, row-major.
@@ -126,10 +153,12 @@ impl Renderer<'_> {
         let base_spp = self.settings.spp.max(1);
         let jittered = self.settings.jitter.unwrap_or(base_spp > 1);
         let refine = jittered && self.settings.edge_spp_factor > 1;
-        let spp = if refine && self.is_edge(pixel) {
-            (base_spp * self.settings.edge_spp_factor).max(self.settings.edge_min_spp)
-        } else {
-            base_spp
+        let edge = if refine { self.edge(pixel) } else { Edge::None };
+        let edge_spp = (base_spp * self.settings.edge_spp_factor).max(self.settings.edge_min_spp);
+        let spp = match edge {
+            Edge::None => base_spp,
+            Edge::Surfaces => edge_spp,
+            Edge::Light => edge_spp * LIGHT_OUTLINE_FACTOR,
         };
         let mut rng = self.pixel_rng(pixel, 3);
         let mut sum = Radiance::default();
