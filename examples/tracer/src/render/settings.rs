@@ -205,11 +205,11 @@ impl CacheSettings {
 
 impl RenderSettings {
     /// Defaults for an integrator: `ic` anti-aliased at 16 jittered spp with 256 light
-    /// samples per pixel (16 per camera sample, adaptive), 256 glossy paths per pixel (16 per
-    /// camera sample) and 16 × the samples, at least 256, at edge pixels (4 × that at a
-    /// light's outline)
-    /// (its camera samples are cheap: the outlines then no longer rule its error); `path`
-    /// at 64 spp with one light sample per camera sample and 4 × the samples at edges.
+    /// samples per pixel (16 per camera sample), 256 glossy paths per pixel (16 per
+    /// camera sample) and 16 × the samples, at least 256, at edge pixels, 4 × that at a
+    /// light's outline (its camera samples are cheap: the outlines then no longer rule its
+    /// error); `path` at 64 spp with one light sample per camera sample and 4 × the samples
+    /// at edges.
     pub fn new(integrator: IntegratorKind) -> Self {
         let ic = integrator == IntegratorKind::IrradianceCache;
         Self {
