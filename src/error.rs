@@ -104,7 +104,7 @@ pub enum ConfigError {
     InvalidBounds,
     /// The accuracy `a` must be finite and positive.
     InvalidAccuracy(f32),
-    /// The second-pass multiplier on `a` must be finite and ≥ 1.
+    /// The second-pass multiplier on `a` must be finite and ≥ 1, with a · multiplier finite.
     InvalidMultiplier(f32),
     /// The contrast threshold, when set, must be finite and positive.
     InvalidContrastThreshold(f32),
@@ -130,7 +130,10 @@ impl fmt::Display for ConfigError {
             Self::InvalidBounds => f.write_str("scene bounds must be finite with positive size"),
             Self::InvalidAccuracy(a) => write!(f, "accuracy must be finite and > 0, got {a}"),
             Self::InvalidMultiplier(m) => {
-                write!(f, "second-pass multiplier must be finite and >= 1, got {m}")
+                write!(
+                    f,
+                    "second-pass multiplier must be finite and >= 1 (and a * it finite), got {m}"
+                )
             }
             Self::InvalidContrastThreshold(t) => {
                 write!(f, "contrast threshold must be finite and > 0, got {t}")

@@ -266,6 +266,60 @@ fn extreme_limits_make_valid_saveable_records() {
     }
 }
 
+/// An accuracy whose second-pass product overflows is refused when the cache is built, not
+/// by the cache's own second-pass lookups later.
+#[test]
+fn an_overflowing_second_pass_accuracy_is_refused() {
+    let bounds = Aabb::new(Vec3::ZERO, Vec3::ONE);
+    let built = IrradianceCache::builder(bounds)
+        .accuracy(3e38)
+        .second_pass_multiplier(1.5)
+        .build();
+    assert!(matches!(built, Err(ConfigError::InvalidMultiplier(_))));
+    let largest = IrradianceCache::builder(bounds)
+        .accuracy(3e38)
+        .second_pass_multiplier(1.0)
+        .build()
+        .unwrap();
+    let accuracy = largest.lookup_accuracy(CacheMode::InterpolateAndSample);
+    assert!(accuracy.is_finite());
+    assert!(
+        largest
+            .lookup_with_accuracy(&good_point(), accuracy)
+            .is_ok()
+    );
+}
+
+/// Last-query reuse acts only on pixel sizes the cache accepts (finite and positive): with
+/// an infinite, NaN, zero or negative one, nothing is reused.
+#[test]
+fn reuse_ignores_pixel_sizes_the_cache_ignores() {
+    use irradiance_cache::query::{ImageReuse, QueryReuse};
+    for size in [f32::INFINITY, f32::NAN, 0.0, -0.1, f32::NEG_INFINITY] {
+        let stored = QueryPoint::new(Vec3::ZERO, Vec3::Z)
+            .with_pixel([1, 1])
+            .with_shader_id(1)
+            .with_pixel_size(size);
+        let nearby = QueryPoint {
+            position: Vec3::new(0.05, 0.0, 0.0),
+            ..stored
+        };
+        let mut reuse = QueryReuse::new();
+        let mut image = ImageReuse::new(4, 4);
+        let mut computed = 0;
+        for point in [stored, nearby] {
+            let mut compute = || -> Result<Vec3, ()> {
+                computed += 1;
+                Ok(Vec3::ONE)
+            };
+            reuse.get_or_compute(&point, &mut compute).unwrap();
+            image.get_or_compute(&point, &mut compute).unwrap();
+        }
+        assert_eq!(computed, 4, "pixel size {size}: reused");
+        assert_eq!((reuse.reused(), image.reused()), (0, 0));
+    }
+}
+
 fn any_f32() -> impl Strategy<Value = f32> {
     prop_oneof![
         4 => -1e3f32..1e3,

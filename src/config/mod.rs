@@ -63,7 +63,8 @@ impl<W> CacheConfig<W> {
             return Err(ConfigError::InvalidAccuracy(self.accuracy));
         }
         let m = self.second_pass_multiplier;
-        if !(m.is_finite() && m >= 1.0) {
+        // a · m must stay finite: it is the accuracy of every second-pass lookup.
+        if !(m.is_finite() && m >= 1.0 && (self.accuracy * m).is_finite()) {
             return Err(ConfigError::InvalidMultiplier(m));
         }
         if let Some(t) = self.contrast_threshold

@@ -77,9 +77,11 @@ impl QueryReuse {
 }
 
 /// The class's reuse rule apart from "same pixel": same shader, ‖P − P_last‖ < pixel size,
-/// N · N_last > [`QueryReuse::MIN_NORMAL_COSINE`].
+/// N · N_last > [`QueryReuse::MIN_NORMAL_COSINE`]. A query without a finite, positive pixel
+/// size (which the cache itself ignores) is never reused.
 fn may_reuse(point: &QueryPoint, position: Vec3, normal: Vec3, shader_id: Option<u32>) -> bool {
-    let Some(pixel_size) = point.projected_pixel_size else {
+    let valid = |s: &f32| s.is_finite() && *s > 0.0;
+    let Some(pixel_size) = point.projected_pixel_size.filter(valid) else {
         return false;
     };
     let same_shader = point.shader_id.is_some() && point.shader_id == shader_id;
