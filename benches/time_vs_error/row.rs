@@ -100,21 +100,21 @@ impl Row {
 }
 
 /// One column of the table and of the CSV.
-struct Column {
+pub struct Column<R> {
     /// Header in the table.
-    title: &'static str,
+    pub title: &'static str,
     /// Header in the CSV.
-    key: &'static str,
+    pub key: &'static str,
     /// Right-aligned in the table (a number).
-    numeric: bool,
+    pub numeric: bool,
     /// The cell in the table.
-    table: fn(&Row) -> String,
+    pub table: fn(&R) -> String,
     /// The cell in the CSV.
-    csv: fn(&Row) -> String,
+    pub csv: fn(&R) -> String,
 }
 
 /// The columns, in order.
-const COLUMNS: [Column; 10] = [
+const COLUMNS: [Column<Row>; 10] = [
     Column {
         title: "method",
         key: "method",
@@ -189,26 +189,36 @@ const COLUMNS: [Column; 10] = [
 
 /// The rows as a Markdown table, headed by a blank line.
 pub fn table(rows: &[Row]) -> String {
+    markdown(&COLUMNS, rows)
+}
+
+/// The rows as CSV, with a header line.
+pub fn csv(rows: &[Row]) -> String {
+    csv_of(&COLUMNS, rows)
+}
+
+/// `rows` as a Markdown table of `columns`, headed by a blank line.
+pub fn markdown<R>(columns: &[Column<R>], rows: &[R]) -> String {
     let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
     let mut out = String::from("\n");
-    out.push_str(&line(COLUMNS.iter().map(|c| c.title.to_owned()).collect()));
-    let rule: String = COLUMNS
+    out.push_str(&line(columns.iter().map(|c| c.title.to_owned()).collect()));
+    let rule: String = columns
         .iter()
         .map(|c| if c.numeric { "---:|" } else { "---|" })
         .collect();
     out.push_str(&format!("|{rule}\n"));
     for r in rows {
-        out.push_str(&line(COLUMNS.iter().map(|c| (c.table)(r)).collect()));
+        out.push_str(&line(columns.iter().map(|c| (c.table)(r)).collect()));
     }
     out
 }
 
-/// The rows as CSV, with a header line.
-pub fn csv(rows: &[Row]) -> String {
+/// `rows` as CSV of `columns`, with a header line.
+pub fn csv_of<R>(columns: &[Column<R>], rows: &[R]) -> String {
     let line = |cells: Vec<String>| cells.join(",") + "\n";
-    let mut out = line(COLUMNS.iter().map(|c| c.key.to_owned()).collect());
+    let mut out = line(columns.iter().map(|c| c.key.to_owned()).collect());
     for r in rows {
-        out.push_str(&line(COLUMNS.iter().map(|c| (c.csv)(r)).collect()));
+        out.push_str(&line(columns.iter().map(|c| (c.csv)(r)).collect()));
     }
     out
 }

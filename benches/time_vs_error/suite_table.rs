@@ -2,7 +2,7 @@
 //! adds (the whole image's bias and blurred error, records per pixel, the image pass's
 //! inserts, the equal-error speedup), and its table and CSV.
 
-use crate::row::{Row, percent};
+use crate::row::{self, Column, Row, percent};
 use irradiance_cache_tracer::measure::metrics::{Reference, bias, blurred_relative_rmse};
 use irradiance_cache_tracer::render::RenderOutput;
 
@@ -79,21 +79,13 @@ impl SuiteRow {
     }
 }
 
-/// One column of the table and of the CSV.
-struct Column {
-    title: &'static str,
-    key: &'static str,
-    numeric: bool,
-    table: fn(&SuiteRow) -> String,
-    csv: fn(&SuiteRow) -> String,
-}
-
+/// `f(x)`, or a dash for a missing value.
 fn or_dash<T>(x: Option<T>, f: impl Fn(T) -> String) -> String {
     x.map_or("–".to_owned(), f)
 }
 
 /// The columns, in order.
-const COLUMNS: [Column; 13] = [
+const COLUMNS: [Column<SuiteRow>; 13] = [
     Column {
         title: "scene",
         key: "scene",
@@ -193,26 +185,10 @@ const COLUMNS: [Column; 13] = [
 
 /// The rows as a Markdown table, headed by a blank line.
 pub fn table(rows: &[SuiteRow]) -> String {
-    let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
-    let mut out = String::from("\n");
-    out.push_str(&line(COLUMNS.iter().map(|c| c.title.to_owned()).collect()));
-    let rule: String = COLUMNS
-        .iter()
-        .map(|c| if c.numeric { "---:|" } else { "---|" })
-        .collect();
-    out.push_str(&format!("|{rule}\n"));
-    for r in rows {
-        out.push_str(&line(COLUMNS.iter().map(|c| (c.table)(r)).collect()));
-    }
-    out
+    row::markdown(&COLUMNS, rows)
 }
 
 /// The rows as CSV, with a header line.
 pub fn csv(rows: &[SuiteRow]) -> String {
-    let line = |cells: Vec<String>| cells.join(",") + "\n";
-    let mut out = line(COLUMNS.iter().map(|c| c.key.to_owned()).collect());
-    for r in rows {
-        out.push_str(&line(COLUMNS.iter().map(|c| (c.csv)(r)).collect()));
-    }
-    out
+    row::csv_of(&COLUMNS, rows)
 }

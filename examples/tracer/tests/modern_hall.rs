@@ -255,36 +255,33 @@ fn glass_in_a_white_furnace_creates_no_energy() {
     let scene = Scene::build(glass_cube(), LightSelection::Power);
     // No Russian roulette and a deep limit: every path ends in the sky with weight exactly 1,
     // or is cut (0): never more than 1.
-    let integrator = Integrator::new(&scene, 64, 1000);
     let mut rng = Pcg32::new(7, 1);
     let eye = Vec3::new(0.3, 0.2, 5.0);
-    let (mut sum, n) = (0.0f64, 4000);
-    for i in 0..n {
-        let target = Vec3::new(
-            (i % 20) as f32 * 0.09 - 0.9,
-            (i / 200) as f32 * 0.09 - 0.9,
-            0.0,
-        );
-        let ray = Ray::new(eye, (target - eye).normalize(), 0.0);
-        let l = integrator.path(ray, 1, &mut rng).total();
-        assert!(l.is_finite() && l.max_element() <= 1.0 + 1e-5, "{l}");
-        sum += f64::from(l.x);
-    }
-    let mean = sum / f64::from(n);
-    assert!(mean > 0.99, "glass lost energy: {mean}");
+    let n = 4000;
+    // The mean radiance of n rays from the eye over the cube, each checked by `check`.
+    let mut mean = |integrator: &Integrator, check: &dyn Fn(Vec3)| {
+        let mut sum = 0.0f64;
+        for i in 0..n {
+            let target = Vec3::new(
+                (i % 20) as f32 * 0.09 - 0.9,
+                (i / 200) as f32 * 0.09 - 0.9,
+                0.0,
+            );
+            let ray = Ray::new(eye, (target - eye).normalize(), 0.0);
+            let l = integrator.path(ray, 1, &mut rng).total();
+            check(l);
+            sum += f64::from(l.x);
+        }
+        sum / f64::from(n)
+    };
+    let bounded = |l: Vec3| assert!(l.is_finite() && l.max_element() <= 1.0 + 1e-5, "{l}");
+    let mean_no_roulette = mean(&Integrator::new(&scene, 64, 1000), &bounded);
+    assert!(
+        mean_no_roulette > 0.99,
+        "glass lost energy: {mean_no_roulette}"
+    );
     // With Russian roulette the mean is kept (unbiased), within its noise.
-    let integrator = Integrator::new(&scene, 64, 3);
-    let mut sum = 0.0f64;
-    for i in 0..n {
-        let target = Vec3::new(
-            (i % 20) as f32 * 0.09 - 0.9,
-            (i / 200) as f32 * 0.09 - 0.9,
-            0.0,
-        );
-        let ray = Ray::new(eye, (target - eye).normalize(), 0.0);
-        sum += f64::from(integrator.path(ray, 1, &mut rng).total().x);
-    }
-    let mean = sum / f64::from(n);
+    let mean = mean(&Integrator::new(&scene, 64, 3), &|_| {});
     assert!((mean - 1.0).abs() < 0.03, "roulette mean {mean}");
 }
 

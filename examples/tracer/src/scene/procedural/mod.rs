@@ -128,9 +128,16 @@ pub fn cornell() -> Result<SceneData, String> {
 pub fn modern_hall() -> Result<SceneData, String> {
     let path = scenes_dir().join("modern-hall/scene.xml");
     let (data, warnings) = load_mitsuba(&path, Conductors::Glossy)?;
+    refuse_unexpected_warnings(&warnings)?;
+    Ok(data)
+}
+
+/// The first of a shipped scene's loader warnings that is not the [`APPROXIMATED`] note, as
+/// an error: the shipped copies load cleanly.
+fn refuse_unexpected_warnings(warnings: &[String]) -> Result<(), String> {
     match warnings.iter().find(|w| !w.starts_with(APPROXIMATED)) {
         Some(w) => Err(w.clone()),
-        None => Ok(data),
+        None => Ok(()),
     }
 }
 
@@ -141,9 +148,7 @@ pub fn modern_hall() -> Result<SceneData, String> {
 pub fn veach_ajar(conductors: Conductors) -> Result<SceneData, String> {
     let path = scenes_dir().join("veach-ajar/scene.xml");
     let (mut data, warnings) = load_mitsuba(&path, conductors)?;
-    if let Some(w) = warnings.iter().find(|w| !w.starts_with(APPROXIMATED)) {
-        return Err(w.clone());
-    }
+    refuse_unexpected_warnings(&warnings)?;
     data.name = match conductors {
         Conductors::Diffuse => "veach-ajar",
         Conductors::Glossy => "veach-ajar-glossy",
