@@ -49,6 +49,7 @@ fn bench_sampler(c: &mut Criterion) {
                 geometric_normal: Vec3::Z,
                 diffuse_only: true,
                 seed: 0,
+                depth: 1,
             });
             cell.radiance = r.radiance;
             cell.distance = r.distance;

@@ -8,6 +8,14 @@
 //! made: a scanline order creates records at the leading edge of the covered area only,
 //! coarse-to-fine orders spread them first and fill the holes later (the class reports
 //! 7395 / 6167 / 6043 records for scanline / hierarchical / best-candidate at equal a).
+//!
+//! [`fill_first_pass`] runs the first pass from the renderer's camera paths (several per
+//! pixel where the first diffuse vertex is stochastic), and [`render_two_pass`] both passes
+//! around the renderer's per-pixel function, so a renderer writes no pass or wave loop.
+
+mod two_pass;
+
+pub use two_pass::{FirstPass, PassSettings, TwoPassImage, fill_first_pass, render_two_pass};
 
 use crate::rng::Pcg32;
 

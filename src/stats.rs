@@ -36,9 +36,51 @@ pub struct CacheStats {
     pub contact_resamples: u64,
     /// Lookups the contrast rule turned into misses ([`crate::CacheConfig::contrast_threshold`]).
     pub contrast_misses: u64,
+    /// The part of [`inserts`](Self::inserts) made in [`crate::CacheMode::InterpolateAndFill`]:
+    /// the second pass's misses, kept. Few when the first pass queried every point the
+    /// second pass shades (docs/tuning.md, "Keep a·Rmin at one pixel or more").
+    pub second_pass_inserts: u64,
 }
 
 impl CacheStats {
+    /// The counts since `earlier`, a snapshot of the same cache: every counter the
+    /// difference (saturating at 0, e.g. across a [`reset_stats`](crate::IrradianceCache::reset_stats)),
+    /// `records` as now. The statistics of one pass are `after.since(&before)`.
+    ///
+    /// ```
+    /// use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
+    ///
+    /// let cache = IrradianceCache::builder(Aabb::new([0.0; 3], [1.0; 3])).build()?;
+    /// let mut sky = |_: &QueryPoint| HemisphereEstimate::uniform([3.0; 3].into(), 1.0);
+    /// let at = |x: f32| QueryPoint::new([x, 0.5, 0.0], [0.0, 0.0, 1.0]);
+    /// cache.get_or_insert_with(&at(0.1), &mut sky)?;
+    /// let before = cache.stats();
+    /// cache.get_or_insert_with(&at(0.1), &mut sky)?;
+    /// let pass = cache.stats().since(&before);
+    /// assert_eq!((pass.lookups, pass.hits, pass.inserts, pass.records), (1, 1, 0, 1));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn since(&self, earlier: &CacheStats) -> CacheStats {
+        let d = |now: u64, then: u64| now.saturating_sub(then);
+        CacheStats {
+            records: self.records,
+            lookups: d(self.lookups, earlier.lookups),
+            hits: d(self.hits, earlier.hits),
+            misses: d(self.misses, earlier.misses),
+            inserts: d(self.inserts, earlier.inserts),
+            sampled_not_inserted: d(self.sampled_not_inserted, earlier.sampled_not_inserted),
+            rejected_estimates: d(self.rejected_estimates, earlier.rejected_estimates),
+            sanitised_estimates: d(self.sanitised_estimates, earlier.sanitised_estimates),
+            neighbor_clamps: d(self.neighbor_clamps, earlier.neighbor_clamps),
+            reclamps: d(self.reclamps, earlier.reclamps),
+            redundant_samples: d(self.redundant_samples, earlier.redundant_samples),
+            contact_resamples: d(self.contact_resamples, earlier.contact_resamples),
+            contrast_misses: d(self.contrast_misses, earlier.contrast_misses),
+            second_pass_inserts: d(self.second_pass_inserts, earlier.second_pass_inserts),
+        }
+    }
+
     /// hits / lookups, 0 without lookups.
     pub fn hit_rate(&self) -> f64 {
         if self.lookups == 0 {
@@ -63,9 +105,10 @@ pub(crate) enum Counter {
     RedundantSamples,
     ContactResamples,
     ContrastMisses,
+    SecondPassInserts,
 }
 
-const COUNTERS: usize = 11;
+const COUNTERS: usize = 12;
 
 #[repr(align(128))]
 #[derive(Default)]
@@ -115,6 +158,7 @@ impl StatsCounters {
             redundant_samples: self.total(Counter::RedundantSamples),
             contact_resamples: self.total(Counter::ContactResamples),
             contrast_misses: self.total(Counter::ContrastMisses),
+            second_pass_inserts: self.total(Counter::SecondPassInserts),
         }
     }
 

@@ -182,7 +182,11 @@ impl<W: WeightFunction, I: RecordIndex> CacheCore<W, I> {
         record: Record,
     ) -> Result<RecordId, CacheError> {
         let Inner { store, scratch } = inner;
-        insert::link(&self.config, store, scratch, &self.stats, record)
+        let id = insert::link(&self.config, store, scratch, &self.stats, record)?;
+        if self.mode() == CacheMode::InterpolateAndFill {
+            self.stats.add(Counter::SecondPassInserts, 1);
+        }
+        Ok(id)
     }
 
     /// A new record from `estimate` at `point`, inserted whatever the mode.

@@ -9,6 +9,7 @@ mod grid;
 mod hessian;
 mod pool;
 mod stratified;
+mod trace_colour;
 
 pub use crate::estimate::{HemisphereEstimate, TangentHessian};
 /// The sampler's own tools, for a ray caster that wants the same: [`Pcg32`] seeded from
@@ -21,6 +22,7 @@ pub use grid::{HemisphereCell, HemisphereGrid};
 pub use hessian::{OcclusionDerivatives, occlusion_derivatives};
 pub use pool::SamplerPool;
 pub use stratified::{RayCaster, SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
+pub use trace_colour::{FirstHit, TraceColour};
 
 use crate::query::QueryPoint;
 

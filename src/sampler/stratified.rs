@@ -59,12 +59,23 @@ pub struct SampleRay {
     /// Unit geometric normal at the origin, on the side of `normal` (equal to it when the
     /// query gave none): offset the ray's start along this one.
     pub geometric_normal: Vec3,
-    /// Shade what the ray hits as diffuse only (the class: glossy terms in indirect
-    /// sampling make noisy estimates and wrong gradients). The renderer should honour it.
+    /// A request to shade what the ray hits with its diffuse part only
+    /// ([`StratifiedParams::diffuse_only`]). Honouring it makes records smoother (the class:
+    /// glossy terms in indirect sampling make noisy estimates and wrong gradients) but
+    /// **drops the specular and glossy indirect light**: a metal object turns black to
+    /// hemisphere rays and the cache no longer estimates what your path tracer does.
+    /// Ignoring it keeps the records an unbiased estimate of your path tracer's indirect
+    /// light, at the price of noisier records near glossy surfaces.
     pub diffuse_only: bool,
     /// A per-ray seed for whatever random decisions the renderer makes (further bounces),
     /// so that a record is reproducible.
     pub seed: u64,
+    /// Path depth of the ray's origin: the number of surface vertices from the eye up to and
+    /// including the record's point ([`StratifiedParams::path_depth`], 1 for records at
+    /// camera hits). Continue your path from here as your path tracer would after spawning
+    /// a bounce ray at this depth, so that depth caps and roulette start where they would
+    /// (docs/integration.md, "Bounce budget").
+    pub depth: u32,
 }
 
 /// What a traced ray saw.
@@ -74,9 +85,15 @@ pub struct SampleResult {
     pub radiance: Vec3,
     /// Distance to the hit, `f32::INFINITY` if the ray escaped.
     pub distance: f32,
-    /// The ray hit the back of a surface (the side its normal points away from). Close to
-    /// the origin, that means the shading point lies just behind that surface, as at a
-    /// concave edge whose rounding put the point inside the neighbouring wall.
+    /// The ray hit the back of a surface: `direction · n_g > 0` for the hit surface's
+    /// **geometric** (face) normal n_g as your mesh orients it (its outside), not the
+    /// shading normal. Close to the origin, that means the shading point lies just behind
+    /// that surface, as at a concave edge whose rounding put the point inside the
+    /// neighbouring wall, and the sampler moves the point towards that surface (see
+    /// [`StratifiedParams::contact_pixels`]). The flag is used for nothing else: the
+    /// radiance of a back-face hit counts like any other, so return what your path tracer
+    /// would (0 inside a closed solid, a two-sided material's radiance for a thin sheet).
+    /// Surfaces without an outside (two-sided sheets) may always report front faces.
     pub back_face: bool,
 }
 
@@ -100,7 +117,10 @@ impl SampleResult {
         }
     }
 
-    /// A ray that left the scene, seeing `radiance` (the environment).
+    /// A ray that left the scene, seeing `radiance`: the environment's radiance in the ray's
+    /// direction if your path tracer reaches the environment by bouncing, 0 only if your
+    /// direct lighting already samples it as a light (and the hemisphere ray's emission is
+    /// excluded, as for any light).
     #[must_use]
     pub fn escaped(radiance: impl Into<[f32; 3]>) -> Self {
         Self::hit(f32::INFINITY, radiance)
@@ -148,9 +168,14 @@ pub struct StratifiedParams {
     pub azimuthal_cells: u32,
     /// Seed of the jitter; with the point's position and normal it fixes every ray.
     pub seed: u64,
-    /// Ask the renderer to shade indirect hits diffusely ([`SampleRay::diffuse_only`]).
-    /// Default on.
+    /// Ask the renderer to shade indirect hits diffusely ([`SampleRay::diffuse_only`]): a
+    /// request the caster may honour (smoother records, but the specular and glossy
+    /// indirect light is lost) or ignore (unbiased against your path tracer). Default on.
     pub diffuse_only: bool,
+    /// The path depth of the records' points, handed to every ray as [`SampleRay::depth`]:
+    /// 1 (the default) for records at camera hits. Records are shared by every query, so
+    /// one depth serves them all; see docs/integration.md, "Bounce budget".
+    pub path_depth: u32,
     /// Rays less than this angle above the tangent plane do not count for the minimum
     /// distance (they hit the surface's own neighbourhood). Default 10° (as Mitsuba).
     pub grazing_angle: f32,
@@ -204,6 +229,7 @@ impl Default for StratifiedParams {
             azimuthal_cells: 50,
             seed: 0,
             diffuse_only: true,
+            path_depth: 1,
             grazing_angle: 10.0_f32.to_radians(),
             hessian: false,
             contact_pixels: 0.05,
@@ -315,6 +341,7 @@ impl<C: RayCaster> StratifiedSampler<C> {
                 geometric_normal,
                 diffuse_only,
                 seed: mix64(seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+                depth: self.params.path_depth,
             };
             let result = caster.trace(&ray);
             cell.radiance = result.radiance;

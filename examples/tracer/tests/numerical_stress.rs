@@ -191,6 +191,7 @@ impl<C: RayCaster> HemisphereSampler for PixelSeeded<C> {
                 geometric_normal: point.normal,
                 diffuse_only: true,
                 seed: mix64(seed ^ i as u64),
+                depth: 1,
             });
             cell.radiance = result.radiance;
             cell.distance = result.distance;

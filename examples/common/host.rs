@@ -1,0 +1,197 @@
+//! The host renderer of the three integration examples (`host_*.rs`) and of their test
+//! (`tests/host_examples.rs`): a small path tracer written without the cache in mind.
+//!
+//! Scene: a grey ground plane (z = 0, diffuse albedo 0.5) and a unit sphere resting on it,
+//! a coated material that reflects like a mirror (0.9) or diffusely (albedo 0.8), the lobe
+//! picked at random at each hit; a sky reached only by bouncing (no light sampling). Its
+//! path tracer continues paths with Russian roulette from the third vertex and caps them at
+//! [`MAX_DEPTH`] vertices.
+#![allow(dead_code)]
+
+use irradiance_cache::glam::Vec3;
+use irradiance_cache::sampler::FirstHit;
+
+/// The most surface vertices of a path (the camera hit is vertex 1).
+pub const MAX_DEPTH: u32 = 12;
+/// Mirror reflectance and diffuse albedo of the sphere's two lobes, and the ground's albedo.
+pub const MIRROR: f32 = 0.9;
+pub const SPHERE_ALBEDO: f32 = 0.8;
+pub const GROUND_ALBEDO: f32 = 0.5;
+/// The probability of the sphere's mirror lobe.
+pub const MIRROR_CHANCE: f32 = 0.5;
+
+/// What a ray hit.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    pub t: f32,
+    pub position: Vec3,
+    /// The surface's normal (geometric = shading here), facing out of the surface.
+    pub normal: Vec3,
+    pub sphere: bool,
+    pub back_face: bool,
+}
+
+impl Hit {
+    /// The diffuse albedo of the surface.
+    pub fn albedo(&self) -> f32 {
+        if self.sphere { SPHERE_ALBEDO } else { GROUND_ALBEDO }
+    }
+}
+
+/// The host's random numbers: SplitMix64.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed ^ 0x853c_49e6_748f_ea9b)
+    }
+    pub fn next_f32(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// The sky's radiance in direction `d`: brighter towards the zenith.
+pub fn sky(d: Vec3) -> Vec3 {
+    Vec3::new(0.6, 0.8, 1.0) * (1.0 + d.z.max(0.0))
+}
+
+/// The closest hit beyond `t > 1e-4`.
+pub fn intersect(origin: Vec3, dir: Vec3) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    let t = -origin.z / dir.z;
+    if dir.z != 0.0 && t > 1e-4 {
+        let back_face = dir.z > 0.0;
+        best = Some(Hit { t, position: origin + dir * t, normal: Vec3::Z, sphere: false, back_face });
+    }
+    let oc = origin - Vec3::Z;
+    let (b, c) = (oc.dot(dir), oc.length_squared() - 1.0);
+    let disc = b * b - c;
+    if disc > 0.0 {
+        let root = disc.sqrt();
+        let t = if -b - root > 1e-4 { -b - root } else { -b + root };
+        if t > 1e-4 && best.is_none_or(|h| t < h.t) {
+            let position = origin + dir * t;
+            let normal = (position - Vec3::Z).normalize();
+            let back_face = dir.dot(normal) > 0.0;
+            best = Some(Hit { t, position, normal, sphere: true, back_face });
+        }
+    }
+    best
+}
+
+/// A cosine-distributed direction around `n`.
+pub fn cosine_direction(n: Vec3, rng: &mut Rng) -> Vec3 {
+    let (u, v) = (rng.next_f32(), rng.next_f32());
+    let (r, phi) = (u.sqrt(), std::f32::consts::TAU * v);
+    let (t, b) = n.any_orthonormal_pair();
+    (t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u).max(0.0).sqrt()).normalize()
+}
+
+/// The mirror direction of `d` about `n`.
+pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
+    d - n * (2.0 * d.dot(n))
+}
+
+/// Picks the lobe at `hit` for a path arriving along `d`: the next direction and the
+/// throughput factor, `None` for the diffuse lobe (whose direction the caller samples).
+pub fn pick_lobe(hit: &Hit, d: Vec3, rng: &mut Rng) -> Option<(Vec3, f32)> {
+    (hit.sphere && rng.next_f32() < MIRROR_CHANCE).then(|| (reflect(d, hit.normal), MIRROR))
+}
+
+/// The host's path tracer: radiance arriving at `origin` from `dir`, the ray's hit being
+/// path vertex `depth` (1 for a camera ray). The first hit is reported to `first_hit`
+/// (the denoiser's first-hit buffers want it too).
+pub fn trace(origin: Vec3, dir: Vec3, depth: u32, rng: &mut Rng, first_hit: &mut FirstHit) -> Vec3 {
+    let (mut origin, mut dir, mut beta) = (origin, dir, Vec3::ONE);
+    for vertex in depth..=MAX_DEPTH {
+        let Some(hit) = intersect(origin, dir) else {
+            return beta * sky(dir);
+        };
+        if vertex == depth {
+            first_hit.hit(hit.t, hit.back_face);
+        }
+        // A lobe picked at random; the diffuse one's weight is its albedo (cosine sampling).
+        let (next, weight) = pick_lobe(&hit, dir, rng)
+            .unwrap_or_else(|| (cosine_direction(hit.normal, rng), hit.albedo()));
+        beta *= weight;
+        // Russian roulette from the third vertex: survive with q = min(max β, 0.95), β /= q.
+        if vertex >= 3 {
+            let q = beta.max_element().min(0.95);
+            if rng.next_f32() >= q {
+                return Vec3::ZERO;
+            }
+            beta /= q;
+        }
+        (origin, dir) = (hit.position + hit.normal * 1e-4, next);
+    }
+    Vec3::ZERO
+}
+
+/// The camera: a pinhole above the ground looking at the sphere.
+pub struct Camera {
+    pub width: u32,
+    pub height: u32,
+    pub eye: Vec3,
+    forward: Vec3,
+    right: Vec3,
+    up: Vec3,
+}
+
+/// The horizontal field of view's tangent of half the angle.
+const TAN_HALF_FOV: f32 = 0.5;
+
+impl Camera {
+    pub fn new(width: u32, height: u32) -> Self {
+        let eye = Vec3::new(0.0, -5.0, 2.5);
+        let forward = (Vec3::new(0.0, 0.0, 0.7) - eye).normalize();
+        let right = forward.cross(Vec3::Z).normalize();
+        Self { width, height, eye, forward, right, up: right.cross(forward) }
+    }
+
+    /// The unit direction through image point (x, y) in pixels (pixel centres at + 0.5).
+    pub fn direction(&self, x: f32, y: f32) -> Vec3 {
+        let scale = 2.0 * TAN_HALF_FOV / self.width as f32;
+        let u = (x - 0.5 * self.width as f32) * scale;
+        let v = (0.5 * self.height as f32 - y) * scale;
+        (self.forward + self.right * u + self.up * v).normalize()
+    }
+
+    /// The angle one pixel subtends at the image centre.
+    pub fn pixel_angle(&self) -> f32 {
+        2.0 * TAN_HALF_FOV / self.width as f32
+    }
+}
+
+/// A per-pixel, per-sample seed.
+pub fn pixel_seed(x: u32, y: u32, sample: u32) -> u64 {
+    (u64::from(y) << 40) ^ (u64::from(x) << 20) ^ u64::from(sample)
+}
+
+/// The host's own image: `spp` jittered paths per pixel, row-major, and the mean over
+/// pixels and channels.
+pub fn path_traced(camera: &Camera, spp: u32) -> (Vec<Vec3>, f64) {
+    let mut image = Vec::with_capacity((camera.width * camera.height) as usize);
+    for y in 0..camera.height {
+        for x in 0..camera.width {
+            let mut sum = Vec3::ZERO;
+            for s in 0..spp {
+                let mut rng = Rng::new(pixel_seed(x, y, s) ^ 0x7ac3);
+                let (jx, jy) = (rng.next_f32(), rng.next_f32());
+                let dir = camera.direction(x as f32 + jx, y as f32 + jy);
+                sum += trace(camera.eye, dir, 1, &mut rng, &mut FirstHit::default());
+            }
+            image.push(sum / spp as f32);
+        }
+    }
+    let mean = mean(&image);
+    (image, mean)
+}
+
+/// The mean over pixels and channels.
+pub fn mean(image: &[Vec3]) -> f64 {
+    image.iter().map(|c| f64::from(c.element_sum()) / 3.0).sum::<f64>() / image.len() as f64
+}
