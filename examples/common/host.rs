@@ -131,6 +131,27 @@ pub fn trace(origin: Vec3, dir: Vec3, depth: u32, rng: &mut Rng, first_hit: &mut
     Vec3::ZERO
 }
 
+/// The shade-from-a-hit entry point: radiance leaving `hit` (path vertex `depth`) back
+/// along `dir`, one lobe picked at random and the path continued by [`trace`].
+pub fn shade(hit: &Hit, dir: Vec3, depth: u32, rng: &mut Rng) -> Vec3 {
+    let (next, weight) = pick_lobe(hit, dir, rng)
+        .unwrap_or_else(|| (cosine_direction(hit.normal, rng), hit.albedo()));
+    let start = hit.position + hit.normal * 1e-4;
+    weight * trace(start, next, depth + 1, rng, &mut FirstHit::default())
+}
+
+/// `shade` with its diffuse lobe left out, for a renderer that takes the diffuse lobe's
+/// indirect light from elsewhere: the other lobes' radiance (the mirror traced with a
+/// deterministic lobe split), and the diffuse lobe's weight (its share times its albedo).
+pub fn shade_without_diffuse(hit: &Hit, dir: Vec3, depth: u32, rng: &mut Rng) -> (Vec3, f32) {
+    if !hit.sphere {
+        return (Vec3::ZERO, hit.albedo());
+    }
+    let start = hit.position + hit.normal * 1e-4;
+    let mirror = trace(start, reflect(dir, hit.normal), depth + 1, rng, &mut FirstHit::default());
+    (MIRROR_CHANCE * MIRROR * mirror, (1.0 - MIRROR_CHANCE) * hit.albedo())
+}
+
 /// The camera: a pinhole above the ground looking at the sphere.
 pub struct Camera {
     pub width: u32,
@@ -146,8 +167,8 @@ const TAN_HALF_FOV: f32 = 0.5;
 
 impl Camera {
     pub fn new(width: u32, height: u32) -> Self {
-        let eye = Vec3::new(0.0, -5.0, 2.5);
-        let forward = (Vec3::new(0.0, 0.0, 0.7) - eye).normalize();
+        let eye = Vec3::new(0.0, -3.5, 4.5);
+        let forward = (Vec3::new(0.0, 0.0, 0.5) - eye).normalize();
         let right = forward.cross(Vec3::Z).normalize();
         Self { width, height, eye, forward, right, up: right.cross(forward) }
     }
@@ -171,24 +192,25 @@ pub fn pixel_seed(x: u32, y: u32, sample: u32) -> u64 {
     (u64::from(y) << 40) ^ (u64::from(x) << 20) ^ u64::from(sample)
 }
 
-/// The host's own image: `spp` jittered paths per pixel, row-major, and the mean over
-/// pixels and channels.
-pub fn path_traced(camera: &Camera, spp: u32) -> (Vec<Vec3>, f64) {
-    let mut image = Vec::with_capacity((camera.width * camera.height) as usize);
+/// The host's own image, `spp` jittered paths per pixel: the mean over pixels and channels
+/// and its standard error (from the spread of the paths).
+pub fn path_traced(camera: &Camera, spp: u32) -> (f64, f64) {
+    let (mut sum, mut sum_sq) = (0.0f64, 0.0f64);
     for y in 0..camera.height {
         for x in 0..camera.width {
-            let mut sum = Vec3::ZERO;
             for s in 0..spp {
                 let mut rng = Rng::new(pixel_seed(x, y, s) ^ 0x7ac3);
                 let (jx, jy) = (rng.next_f32(), rng.next_f32());
                 let dir = camera.direction(x as f32 + jx, y as f32 + jy);
-                sum += trace(camera.eye, dir, 1, &mut rng, &mut FirstHit::default());
+                let l = trace(camera.eye, dir, 1, &mut rng, &mut FirstHit::default());
+                let l = f64::from(l.element_sum()) / 3.0;
+                (sum, sum_sq) = (sum + l, sum_sq + l * l);
             }
-            image.push(sum / spp as f32);
         }
     }
-    let mean = mean(&image);
-    (image, mean)
+    let n = f64::from(camera.width * camera.height * spp);
+    let mean = sum / n;
+    (mean, ((sum_sq / n - mean * mean).max(0.0) / n).sqrt())
 }
 
 /// The mean over pixels and channels.

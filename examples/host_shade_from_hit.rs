@@ -1,0 +1,99 @@
+//! Integration for a renderer that shades from a hit: it has `intersect(ray) -> hit` and a
+//! shading function at a hit (here the host of `examples/common/host.rs`, a small path
+//! tracer). The cache answers the diffuse lobe's indirect light at camera hits; hemisphere
+//! rays are shaded by the host's own `shade`, one closest-hit search each.
+//!
+//! `cargo run --release --example host_shade_from_hit` renders 160×120 and prints the image
+//! mean against the host's own path tracing, and both passes' statistics. Everything below
+//! "The integration" is cache code (docs/integration.md, shape 1).
+
+#[path = "common/host.rs"]
+mod host;
+
+use std::f32::consts::PI;
+
+use host::{Camera, Hit, Rng};
+use irradiance_cache::glam::Vec3;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let (camera, spp) = (Camera::new(160, 120), 4);
+    let start = std::time::Instant::now();
+    let rendered = render(&camera, spp, 0)?;
+    println!("with the cache: mean {:.4} in {:.2?}", rendered.mean, start.elapsed());
+    let (mean, error) = host::path_traced(&camera, 64);
+    println!("path traced, 64 spp: mean {mean:.4} ± {error:.4}");
+    println!("first pass {:?}\nimage pass {:?}", rendered.first_pass, rendered.image_pass);
+    Ok(())
+}
+
+// ---- The integration ----------------------------------------------------------------------
+use irradiance_cache::passes::{PixelOrder, pixel_order};
+use irradiance_cache::{Aabb, CacheMode, CacheStats, IrradianceCache, QueryPoint};
+use irradiance_cache::{SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
+use rayon::prelude::*;
+
+/// An image rendered with the cache and the statistics of its two passes.
+pub struct Rendered {
+    pub mean: f64,
+    pub first_pass: CacheStats,
+    pub image_pass: CacheStats,
+}
+
+/// The query of the camera hit of pixel `[x, y]` (normal facing the camera).
+fn camera_query(camera: &Camera, hit: &Hit, dir: Vec3, pixel: [u32; 2]) -> QueryPoint {
+    QueryPoint::new(hit.position, hit.normal)
+        .with_pinhole_pixel_size(hit.t, camera.pixel_angle(), hit.normal.dot(-dir))
+        .with_pixel(pixel)
+}
+
+/// Renders `spp` jittered samples per pixel, two passes, on rayon's threads; `seed` picks
+/// the camera samples and the hemisphere rays.
+pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn std::error::Error>> {
+    // Hemisphere rays: what the host's shading says leaves their hit (the sky if none).
+    let caster = |ray: &SampleRay| {
+        let start = ray.origin + ray.geometric_normal * 1e-4;
+        let Some(hit) = host::intersect(start, ray.direction) else {
+            return SampleResult::escaped(host::sky(ray.direction));
+        };
+        let radiance = host::shade(&hit, ray.direction, ray.depth + 1, &mut Rng::new(ray.seed));
+        let result = SampleResult::hit(hit.t, radiance);
+        SampleResult { back_face: hit.back_face, ..result }
+    };
+    let cache = IrradianceCache::builder(Aabb::new([-4.0, -4.0, 0.0], [4.0, 4.0, 2.0])).build()?;
+    // The host's path tracer keeps its mirror lobe at every bounce: so do hemisphere rays.
+    let params = StratifiedParams { diffuse_only: false, seed, ..StratifiedParams::default() };
+    let samplers = StratifiedSampler::per_thread(caster, params)?;
+    // Pass 1: the pixel centres in best-candidate order, in waves, the pool shared.
+    for wave in pixel_order(PixelOrder::BestCandidate, camera.width, camera.height, 0).chunks(256) {
+        let queries: Vec<QueryPoint> = (wave.iter())
+            .filter_map(|&[x, y]| {
+                let dir = camera.direction(x as f32 + 0.5, y as f32 + 0.5);
+                host::intersect(camera.eye, dir).map(|hit| camera_query(camera, &hit, dir, [x, y]))
+            })
+            .collect();
+        cache.fill_wave(&queries, || &samplers);
+    }
+    let first_pass = cache.stats();
+    // Pass 2: the image, the diffuse lobe's indirect light from the cache.
+    cache.set_mode(CacheMode::InterpolateAndFill);
+    let pixel = |x: u32, y: u32| {
+        let sample = |s: u32| {
+            let mut rng = Rng::new(host::pixel_seed(x, y, s) ^ seed);
+            let dir = camera.direction(x as f32 + rng.next_f32(), y as f32 + rng.next_f32());
+            let Some(hit) = host::intersect(camera.eye, dir) else {
+                return host::sky(dir);
+            };
+            let (others, diffuse) = host::shade_without_diffuse(&hit, dir, 1, &mut rng);
+            let query = camera_query(camera, &hit, dir, [x, y]);
+            let e = cache.get_or_insert_with_shared(&query, &samplers);
+            others + diffuse / PI * e.map_or(Vec3::ZERO, |e| e.irradiance())
+        };
+        (0..spp).map(sample).sum::<Vec3>() / spp as f32
+    };
+    let image: Vec<Vec3> = (0..camera.width * camera.height)
+        .into_par_iter()
+        .map(|i| pixel(i % camera.width, i / camera.width))
+        .collect();
+    let image_pass = cache.stats().since(&first_pass);
+    Ok(Rendered { mean: host::mean(&image), first_pass, image_pass })
+}
