@@ -8,7 +8,7 @@
 //! "The integration" is cache code (docs/integration.md, shape 1).
 
 #[path = "common/host.rs"]
-mod host;
+pub mod host;
 
 use std::f32::consts::PI;
 
@@ -16,13 +16,24 @@ use host::{Camera, Hit, Rng};
 use irradiance_cache::glam::Vec3;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let (camera, spp) = (Camera::new(160, 120), 4);
+    let (camera, spp) = (Camera::new(host::WIDTH, host::HEIGHT), host::SPP);
     let start = std::time::Instant::now();
     let rendered = render(&camera, spp, 0)?;
-    println!("with the cache: mean {:.4} in {:.2?}", rendered.mean, start.elapsed());
-    let (mean, error) = host::path_traced(&camera, 64);
-    println!("path traced, 64 spp: mean {mean:.4} ± {error:.4}");
-    println!("first pass {:?}\nimage pass {:?}", rendered.first_pass, rendered.image_pass);
+    println!(
+        "with the cache: mean {:.4} in {:.2?}",
+        rendered.mean,
+        start.elapsed()
+    );
+    let start = std::time::Instant::now();
+    let (mean, error) = host::path_traced(&camera, spp);
+    println!(
+        "path traced: mean {mean:.4} ± {error:.4} in {:.2?}",
+        start.elapsed()
+    );
+    println!(
+        "first pass {:?}\nimage pass {:?}",
+        rendered.first_pass, rendered.image_pass
+    );
     Ok(())
 }
 
@@ -48,7 +59,11 @@ fn camera_query(camera: &Camera, hit: &Hit, dir: Vec3, pixel: [u32; 2]) -> Query
 
 /// Renders `spp` jittered samples per pixel, two passes, on rayon's threads; `seed` picks
 /// the camera samples and the hemisphere rays.
-pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn std::error::Error>> {
+pub fn render(
+    camera: &Camera,
+    spp: u32,
+    seed: u64,
+) -> Result<Rendered, Box<dyn std::error::Error>> {
     // Hemisphere rays: what the host's shading says leaves their hit (the sky if none).
     let caster = |ray: &SampleRay| {
         let start = ray.origin + ray.geometric_normal * 1e-4;
@@ -57,11 +72,18 @@ pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn 
         };
         let radiance = host::shade(&hit, ray.direction, ray.depth + 1, &mut Rng::new(ray.seed));
         let result = SampleResult::hit(hit.t, radiance);
-        SampleResult { back_face: hit.back_face, ..result }
+        SampleResult {
+            back_face: hit.back_face,
+            ..result
+        }
     };
     let cache = IrradianceCache::builder(Aabb::new([-4.0, -4.0, 0.0], [4.0, 4.0, 2.0])).build()?;
     // The host's path tracer keeps its mirror lobe at every bounce: so do hemisphere rays.
-    let params = StratifiedParams { diffuse_only: false, seed, ..StratifiedParams::default() };
+    let params = StratifiedParams {
+        diffuse_only: false,
+        seed,
+        ..StratifiedParams::default()
+    };
     let samplers = StratifiedSampler::per_thread(caster, params)?;
     // Pass 1: the pixel centres in best-candidate order, in waves, the pool shared.
     for wave in pixel_order(PixelOrder::BestCandidate, camera.width, camera.height, 0).chunks(256) {
@@ -95,5 +117,9 @@ pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn 
         .map(|i| pixel(i % camera.width, i / camera.width))
         .collect();
     let image_pass = cache.stats().since(&first_pass);
-    Ok(Rendered { mean: host::mean(&image), first_pass, image_pass })
+    Ok(Rendered {
+        mean: host::mean(&image),
+        first_pass,
+        image_pass,
+    })
 }

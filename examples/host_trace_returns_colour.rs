@@ -11,7 +11,7 @@
 //! shape 2).
 
 #[path = "common/host.rs"]
-mod host;
+pub mod host;
 
 use std::time::Instant;
 
@@ -19,13 +19,24 @@ use host::{Camera, Rng};
 use irradiance_cache::glam::Vec3;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let (camera, spp) = (Camera::new(160, 120), 4);
+    let (camera, spp) = (Camera::new(host::WIDTH, host::HEIGHT), host::SPP);
     let start = Instant::now();
     let rendered = render(&camera, spp, 0)?;
-    println!("with the cache: mean {:.4} in {:.2?}", rendered.mean, start.elapsed());
-    let (mean, error) = host::path_traced(&camera, 64);
-    println!("path traced, 64 spp: mean {mean:.4} ± {error:.4}");
-    println!("first pass {:?}\nimage pass {:?}", rendered.first_pass, rendered.image_pass);
+    println!(
+        "with the cache: mean {:.4} in {:.2?}",
+        rendered.mean,
+        start.elapsed()
+    );
+    let start = std::time::Instant::now();
+    let (mean, error) = host::path_traced(&camera, spp);
+    println!(
+        "path traced: mean {mean:.4} ± {error:.4} in {:.2?}",
+        start.elapsed()
+    );
+    println!(
+        "first pass {:?}\nimage pass {:?}",
+        rendered.first_pass, rendered.image_pass
+    );
     // The caster shapes, timed over the same 400 records (one thread).
     let two_searches = |ray: &SampleRay, first: &mut FirstHit| {
         let start = ray.origin + ray.geometric_normal * 1e-4;
@@ -33,11 +44,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             first.hit(hit.t, hit.back_face);
         }
         let mut unused = FirstHit::default();
-        host::trace(start, ray.direction, ray.depth + 1, &mut Rng::new(ray.seed), &mut unused)
+        host::trace(
+            start,
+            ray.direction,
+            ray.depth + 1,
+            &mut Rng::new(ray.seed),
+            &mut unused,
+        )
     };
-    for (name, time) in [("one search (FirstHit)", time_records(TraceColour(one_search))),
-                         ("intersect, then trace", time_records(TraceColour(two_searches)))] {
-        println!("{name}: {:.1} µs a record, {:.2} M rays/s", time * 1e6, 800.0 / time / 1e6);
+    for (name, time) in [
+        (
+            "one search (FirstHit)",
+            time_records(TraceColour(one_search)),
+        ),
+        (
+            "intersect, then trace",
+            time_records(TraceColour(two_searches)),
+        ),
+    ] {
+        println!(
+            "{name}: {:.1} µs a record, {:.2} M rays/s",
+            time * 1e6,
+            800.0 / time / 1e6
+        );
     }
     Ok(())
 }
@@ -69,15 +98,29 @@ pub struct Rendered {
 /// Hemisphere rays: the host's `trace` from the record's vertex on, its first hit reported.
 fn one_search(ray: &SampleRay, first: &mut FirstHit) -> Vec3 {
     let start = ray.origin + ray.geometric_normal * 1e-4;
-    host::trace(start, ray.direction, ray.depth + 1, &mut Rng::new(ray.seed), first)
+    host::trace(
+        start,
+        ray.direction,
+        ray.depth + 1,
+        &mut Rng::new(ray.seed),
+        first,
+    )
 }
 
 /// Renders `spp` jittered samples per pixel, two passes; `seed` picks the camera samples
 /// and the hemisphere rays.
-pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn std::error::Error>> {
+pub fn render(
+    camera: &Camera,
+    spp: u32,
+    seed: u64,
+) -> Result<Rendered, Box<dyn std::error::Error>> {
     let cache = IrradianceCache::builder(Aabb::new([-4.0, -4.0, 0.0], [4.0, 4.0, 2.0])).build()?;
     // The host's path tracer keeps its mirror lobe at every bounce: so do hemisphere rays.
-    let params = StratifiedParams { diffuse_only: false, seed, ..StratifiedParams::default() };
+    let params = StratifiedParams {
+        diffuse_only: false,
+        seed,
+        ..StratifiedParams::default()
+    };
     let samplers = StratifiedSampler::per_thread(TraceColour(one_search), params)?;
     // The camera hit of a pixel point, as a query (normal facing the camera).
     let camera_hit = |[x, y]: [u32; 2], (jx, jy): (f32, f32)| {

@@ -11,6 +11,11 @@
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::sampler::FirstHit;
 
+/// The examples' image size and samples per pixel.
+pub const WIDTH: u32 = 160;
+pub const HEIGHT: u32 = 120;
+pub const SPP: u32 = 4;
+
 /// The most surface vertices of a path (the camera hit is vertex 1).
 pub const MAX_DEPTH: u32 = 12;
 /// Mirror reflectance and diffuse albedo of the sphere's two lobes, and the ground's albedo.
@@ -34,7 +39,11 @@ pub struct Hit {
 impl Hit {
     /// The diffuse albedo of the surface.
     pub fn albedo(&self) -> f32 {
-        if self.sphere { SPHERE_ALBEDO } else { GROUND_ALBEDO }
+        if self.sphere {
+            SPHERE_ALBEDO
+        } else {
+            GROUND_ALBEDO
+        }
     }
 }
 
@@ -65,19 +74,35 @@ pub fn intersect(origin: Vec3, dir: Vec3) -> Option<Hit> {
     let t = -origin.z / dir.z;
     if dir.z != 0.0 && t > 1e-4 {
         let back_face = dir.z > 0.0;
-        best = Some(Hit { t, position: origin + dir * t, normal: Vec3::Z, sphere: false, back_face });
+        best = Some(Hit {
+            t,
+            position: origin + dir * t,
+            normal: Vec3::Z,
+            sphere: false,
+            back_face,
+        });
     }
     let oc = origin - Vec3::Z;
     let (b, c) = (oc.dot(dir), oc.length_squared() - 1.0);
     let disc = b * b - c;
     if disc > 0.0 {
         let root = disc.sqrt();
-        let t = if -b - root > 1e-4 { -b - root } else { -b + root };
+        let t = if -b - root > 1e-4 {
+            -b - root
+        } else {
+            -b + root
+        };
         if t > 1e-4 && best.is_none_or(|h| t < h.t) {
             let position = origin + dir * t;
             let normal = (position - Vec3::Z).normalize();
             let back_face = dir.dot(normal) > 0.0;
-            best = Some(Hit { t, position, normal, sphere: true, back_face });
+            best = Some(Hit {
+                t,
+                position,
+                normal,
+                sphere: true,
+                back_face,
+            });
         }
     }
     best
@@ -148,8 +173,17 @@ pub fn shade_without_diffuse(hit: &Hit, dir: Vec3, depth: u32, rng: &mut Rng) ->
         return (Vec3::ZERO, hit.albedo());
     }
     let start = hit.position + hit.normal * 1e-4;
-    let mirror = trace(start, reflect(dir, hit.normal), depth + 1, rng, &mut FirstHit::default());
-    (MIRROR_CHANCE * MIRROR * mirror, (1.0 - MIRROR_CHANCE) * hit.albedo())
+    let mirror = trace(
+        start,
+        reflect(dir, hit.normal),
+        depth + 1,
+        rng,
+        &mut FirstHit::default(),
+    );
+    (
+        MIRROR_CHANCE * MIRROR * mirror,
+        (1.0 - MIRROR_CHANCE) * hit.albedo(),
+    )
 }
 
 /// The camera: a pinhole above the ground looking at the sphere.
@@ -170,7 +204,14 @@ impl Camera {
         let eye = Vec3::new(0.0, -3.5, 4.5);
         let forward = (Vec3::new(0.0, 0.0, 0.5) - eye).normalize();
         let right = forward.cross(Vec3::Z).normalize();
-        Self { width, height, eye, forward, right, up: right.cross(forward) }
+        Self {
+            width,
+            height,
+            eye,
+            forward,
+            right,
+            up: right.cross(forward),
+        }
     }
 
     /// The unit direction through image point (x, y) in pixels (pixel centres at + 0.5).
@@ -215,5 +256,9 @@ pub fn path_traced(camera: &Camera, spp: u32) -> (f64, f64) {
 
 /// The mean over pixels and channels.
 pub fn mean(image: &[Vec3]) -> f64 {
-    image.iter().map(|c| f64::from(c.element_sum()) / 3.0).sum::<f64>() / image.len() as f64
+    image
+        .iter()
+        .map(|c| f64::from(c.element_sum()) / 3.0)
+        .sum::<f64>()
+        / image.len() as f64
 }
