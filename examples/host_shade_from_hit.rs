@@ -10,29 +10,28 @@
 #[path = "common/host.rs"]
 pub mod host;
 
+use std::error::Error;
 use std::f32::consts::PI;
+use std::time::Instant;
 
 use host::{Camera, Hit, Rng};
 use irradiance_cache::glam::Vec3;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), Box<dyn Error>> {
     let (camera, spp) = (Camera::new(host::WIDTH, host::HEIGHT), host::SPP);
-    let start = std::time::Instant::now();
-    let rendered = render(&camera, spp, 0)?;
-    println!(
-        "with the cache: mean {:.4} in {:.2?}",
-        rendered.mean,
-        start.elapsed()
-    );
-    let start = std::time::Instant::now();
+    let start = Instant::now();
+    let (image, first_pass, image_pass) = render(&camera, spp, 0)?;
+    let mean = host::mean(&image);
+    println!("with the cache: mean {mean:.4} in {:.2?}", start.elapsed());
+    let start = Instant::now();
     let (mean, error) = host::path_traced(&camera, spp);
     println!(
         "path traced: mean {mean:.4} ± {error:.4} in {:.2?}",
         start.elapsed()
     );
     println!(
-        "first pass {:?}\nimage pass {:?}",
-        rendered.first_pass, rendered.image_pass
+        "first pass {first_pass:?}
+image pass {image_pass:?}"
     );
     Ok(())
 }
@@ -43,12 +42,8 @@ use irradiance_cache::{Aabb, CacheMode, CacheStats, IrradianceCache, QueryPoint}
 use irradiance_cache::{SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
 use rayon::prelude::*;
 
-/// An image rendered with the cache and the statistics of its two passes.
-pub struct Rendered {
-    pub mean: f64,
-    pub first_pass: CacheStats,
-    pub image_pass: CacheStats,
-}
+/// The image, row-major, and the statistics of its two passes.
+type Rendered = (Vec<Vec3>, CacheStats, CacheStats);
 
 /// The query of the camera hit of pixel `[x, y]` (normal facing the camera).
 fn camera_query(camera: &Camera, hit: &Hit, dir: Vec3, pixel: [u32; 2]) -> QueryPoint {
@@ -59,11 +54,7 @@ fn camera_query(camera: &Camera, hit: &Hit, dir: Vec3, pixel: [u32; 2]) -> Query
 
 /// Renders `spp` jittered samples per pixel, two passes, on rayon's threads; `seed` picks
 /// the camera samples and the hemisphere rays.
-pub fn render(
-    camera: &Camera,
-    spp: u32,
-    seed: u64,
-) -> Result<Rendered, Box<dyn std::error::Error>> {
+pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn Error>> {
     // Hemisphere rays: what the host's shading says leaves their hit (the sky if none).
     let caster = |ray: &SampleRay| {
         let start = ray.origin + ray.geometric_normal * 1e-4;
@@ -71,28 +62,23 @@ pub fn render(
             return SampleResult::escaped(host::sky(ray.direction));
         };
         let radiance = host::shade(&hit, ray.direction, ray.depth + 1, &mut Rng::new(ray.seed));
-        let result = SampleResult::hit(hit.t, radiance);
-        SampleResult {
-            back_face: hit.back_face,
-            ..result
-        }
+        let mut result = SampleResult::hit(hit.t, radiance);
+        result.back_face = hit.back_face;
+        result
     };
     let cache = IrradianceCache::builder(Aabb::new([-4.0, -4.0, 0.0], [4.0, 4.0, 2.0])).build()?;
     // The host's path tracer keeps its mirror lobe at every bounce: so do hemisphere rays.
-    let params = StratifiedParams {
-        diffuse_only: false,
-        seed,
-        ..StratifiedParams::default()
-    };
+    let mut params = StratifiedParams::default();
+    (params.diffuse_only, params.seed) = (false, seed);
     let samplers = StratifiedSampler::per_thread(caster, params)?;
     // Pass 1: the pixel centres in best-candidate order, in waves, the pool shared.
-    for wave in pixel_order(PixelOrder::BestCandidate, camera.width, camera.height, 0).chunks(256) {
-        let queries: Vec<QueryPoint> = (wave.iter())
-            .filter_map(|&[x, y]| {
-                let dir = camera.direction(x as f32 + 0.5, y as f32 + 0.5);
-                host::intersect(camera.eye, dir).map(|hit| camera_query(camera, &hit, dir, [x, y]))
-            })
-            .collect();
+    let (w, h) = (camera.width, camera.height);
+    for wave in pixel_order(PixelOrder::BestCandidate, w, h, 0).chunks(256) {
+        let hit = |&[x, y]: &[u32; 2]| {
+            let dir = camera.direction(x as f32 + 0.5, y as f32 + 0.5);
+            host::intersect(camera.eye, dir).map(|hit| camera_query(camera, &hit, dir, [x, y]))
+        };
+        let queries: Vec<QueryPoint> = wave.iter().filter_map(hit).collect();
         cache.fill_wave(&queries, || &samplers);
     }
     let first_pass = cache.stats();
@@ -106,20 +92,13 @@ pub fn render(
                 return host::sky(dir);
             };
             let (others, diffuse) = host::shade_without_diffuse(&hit, dir, 1, &mut rng);
-            let query = camera_query(camera, &hit, dir, [x, y]);
-            let e = cache.get_or_insert_with_shared(&query, &samplers);
+            let e = cache
+                .get_or_insert_with_shared(&camera_query(camera, &hit, dir, [x, y]), &samplers);
             others + diffuse / PI * e.map_or(Vec3::ZERO, |e| e.irradiance())
         };
         (0..spp).map(sample).sum::<Vec3>() / spp as f32
     };
-    let image: Vec<Vec3> = (0..camera.width * camera.height)
-        .into_par_iter()
-        .map(|i| pixel(i % camera.width, i / camera.width))
-        .collect();
-    let image_pass = cache.stats().since(&first_pass);
-    Ok(Rendered {
-        mean: host::mean(&image),
-        first_pass,
-        image_pass,
-    })
+    let image = (0..w * h).into_par_iter().map(|i| pixel(i % w, i / w));
+    let image: Vec<Vec3> = image.collect();
+    Ok((image, first_pass, cache.stats().since(&first_pass)))
 }

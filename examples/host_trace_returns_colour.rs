@@ -13,29 +13,27 @@
 #[path = "common/host.rs"]
 pub mod host;
 
+use std::error::Error;
 use std::time::Instant;
 
 use host::{Camera, Rng};
 use irradiance_cache::glam::Vec3;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), Box<dyn Error>> {
     let (camera, spp) = (Camera::new(host::WIDTH, host::HEIGHT), host::SPP);
     let start = Instant::now();
-    let rendered = render(&camera, spp, 0)?;
-    println!(
-        "with the cache: mean {:.4} in {:.2?}",
-        rendered.mean,
-        start.elapsed()
-    );
-    let start = std::time::Instant::now();
+    let (image, first_pass, image_pass) = render(&camera, spp, 0)?;
+    let mean = host::mean(&image);
+    println!("with the cache: mean {mean:.4} in {:.2?}", start.elapsed());
+    let start = Instant::now();
     let (mean, error) = host::path_traced(&camera, spp);
     println!(
         "path traced: mean {mean:.4} ± {error:.4} in {:.2?}",
         start.elapsed()
     );
     println!(
-        "first pass {:?}\nimage pass {:?}",
-        rendered.first_pass, rendered.image_pass
+        "first pass {first_pass:?}
+image pass {image_pass:?}"
     );
     // The caster shapes, timed over the same 400 records (one thread).
     let two_searches = |ray: &SampleRay, first: &mut FirstHit| {
@@ -88,12 +86,8 @@ use irradiance_cache::sampler::{FirstHit, RayCaster, SampleRay, TraceColour};
 use irradiance_cache::{Aabb, CacheStats, HemisphereSampler, IrradianceCache, QueryPoint};
 use irradiance_cache::{StratifiedParams, StratifiedSampler};
 
-/// An image rendered with the cache and the statistics of its two passes.
-pub struct Rendered {
-    pub mean: f64,
-    pub first_pass: CacheStats,
-    pub image_pass: CacheStats,
-}
+/// The image, row-major, and the statistics of its two passes.
+type Rendered = (Vec<Vec3>, CacheStats, CacheStats);
 
 /// Hemisphere rays: the host's `trace` from the record's vertex on, its first hit reported.
 fn one_search(ray: &SampleRay, first: &mut FirstHit) -> Vec3 {
@@ -109,11 +103,7 @@ fn one_search(ray: &SampleRay, first: &mut FirstHit) -> Vec3 {
 
 /// Renders `spp` jittered samples per pixel, two passes; `seed` picks the camera samples
 /// and the hemisphere rays.
-pub fn render(
-    camera: &Camera,
-    spp: u32,
-    seed: u64,
-) -> Result<Rendered, Box<dyn std::error::Error>> {
+pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn Error>> {
     let cache = IrradianceCache::builder(Aabb::new([-4.0, -4.0, 0.0], [4.0, 4.0, 2.0])).build()?;
     // The host's path tracer keeps its mirror lobe at every bounce: so do hemisphere rays.
     let params = StratifiedParams {
@@ -122,23 +112,25 @@ pub fn render(
         ..StratifiedParams::default()
     };
     let samplers = StratifiedSampler::per_thread(TraceColour(one_search), params)?;
-    // The camera hit of a pixel point, as a query (normal facing the camera).
-    let camera_hit = |[x, y]: [u32; 2], (jx, jy): (f32, f32)| {
+    // The camera hit through image point (x + jx, y + jy), and its query.
+    let camera_hit = |[x, y]: [u32; 2], jx: f32, jy: f32| {
         let dir = camera.direction(x as f32 + jx, y as f32 + jy);
-        let hit = host::intersect(camera.eye, dir)?;
+        let Some(hit) = host::intersect(camera.eye, dir) else {
+            return Err(host::sky(dir));
+        };
         let query = QueryPoint::new(hit.position, hit.normal)
             .with_pinhole_pixel_size(hit.t, camera.pixel_angle(), hit.normal.dot(-dir))
             .with_pixel([x, y]);
-        Some((dir, hit, query))
+        Ok((dir, hit, query))
     };
-    // The image: the host's camera path up to its first lobe choice, the diffuse lobe's
-    // indirect light from the cache, any other lobe traced by the host.
+    // The image: the host's first lobe choice at the camera hit; the diffuse lobe's
+    // indirect light from the cache, the other lobe traced by the host.
     let pixel = |[x, y]: [u32; 2]| {
         let sample = |s: u32| {
             let mut rng = Rng::new(host::pixel_seed(x, y, s) ^ seed);
-            let jitter = (rng.next_f32(), rng.next_f32());
-            let Some((dir, hit, query)) = camera_hit([x, y], jitter) else {
-                return host::sky(camera.direction(x as f32 + jitter.0, y as f32 + jitter.1));
+            let (dir, hit, query) = match camera_hit([x, y], rng.next_f32(), rng.next_f32()) {
+                Ok(found) => found,
+                Err(sky) => return sky,
             };
             if let Some((next, weight)) = host::pick_lobe(&hit, dir, &mut rng) {
                 let start = hit.position + hit.normal * 1e-4;
@@ -149,13 +141,9 @@ pub fn render(
         };
         (0..spp).map(sample).sum::<Vec3>() / spp as f32
     };
-    let first_vertex = |pixel, _path| camera_hit(pixel, (0.5, 0.5)).map(|(_, _, query)| query);
-    let settings = PassSettings::default();
-    let (w, h) = (camera.width, camera.height);
+    // Pass 1 at the pixel centres' camera hits.
+    let first_vertex = |pixel, _path| camera_hit(pixel, 0.5, 0.5).ok().map(|(.., query)| query);
+    let (w, h, settings) = (camera.width, camera.height, PassSettings::default());
     let image = render_two_pass(&cache, w, h, &settings, &samplers, first_vertex, pixel);
-    Ok(Rendered {
-        mean: host::mean(&image.pixels),
-        first_pass: image.first_pass.stats,
-        image_pass: image.image_pass,
-    })
+    Ok((image.pixels, image.first_pass.stats, image.image_pass))
 }

@@ -51,48 +51,40 @@ fn assert_matches(
 
 #[test]
 fn every_host_shape_matches_its_path_tracer() {
-    let camera = Camera::new(host::WIDTH, host::HEIGHT);
+    let (width, height, spp) = (host::WIDTH, host::HEIGHT, host::SPP);
+    let camera = Camera::new(width, height);
     let (mean, error) = host::path_traced(&camera, REFERENCE_SPP);
-    let reference = (mean, error * f64::from(REFERENCE_SPP / host::SPP).sqrt());
-    let shade = mean_over_seeds(|seed| {
-        shade_from_hit::render(&camera, host::SPP, seed)
-            .unwrap()
-            .mean
-    });
+    let reference = (mean, error * f64::from(REFERENCE_SPP / spp).sqrt());
+    let shade =
+        mean_over_seeds(|seed| host::mean(&shade_from_hit::render(&camera, spp, seed).unwrap().0));
     assert_matches("shade from hit", shade, reference);
-    let camera = trace_returns_colour::host::Camera::new(host::WIDTH, host::HEIGHT);
+    let camera = trace_returns_colour::host::Camera::new(width, height);
     let trace = mean_over_seeds(|seed| {
-        trace_returns_colour::render(&camera, host::SPP, seed)
-            .unwrap()
-            .mean
+        host::mean(&trace_returns_colour::render(&camera, spp, seed).unwrap().0)
     });
     assert_matches("trace returns colour", trace, reference);
-    let camera = whole_image::host::Camera::new(host::WIDTH, host::HEIGHT);
-    let whole = mean_over_seeds(|seed| whole_image::render(&camera, host::SPP, seed).unwrap().mean);
+    let camera = whole_image::host::Camera::new(width, height);
+    let whole =
+        mean_over_seeds(|seed| host::mean(&whole_image::render(&camera, spp, seed).unwrap().0));
     assert_matches("whole image", whole, reference);
 }
 
 #[test]
-fn the_second_pass_inserts_few_records() {
-    // Every example's first pass queries what its image pass shades: the image pass adds
-    // at most 5 % to the first pass's records.
-    let camera = whole_image::host::Camera::new(host::WIDTH, host::HEIGHT);
-    let whole = whole_image::render(&camera, host::SPP, 1).unwrap();
-    assert_eq!(
-        whole.image_pass.inserts,
-        whole.image_pass.second_pass_inserts
-    );
-    assert!(whole.first_pass.inserts > 0);
-    assert!(
-        20 * whole.image_pass.second_pass_inserts <= whole.first_pass.inserts,
-        "{:?}",
-        whole.image_pass
-    );
-    let camera = Camera::new(host::WIDTH, host::HEIGHT);
-    let shade = shade_from_hit::render(&camera, host::SPP, 1).unwrap();
-    assert!(
-        20 * shade.image_pass.second_pass_inserts <= shade.first_pass.inserts,
-        "{:?}",
-        shade.image_pass
-    );
+fn the_image_passes_insert_few_records() {
+    // Each example's first pass queries what its image pass shades: the image pass adds at
+    // most 5 % to the first pass's records, and its inserts are all second-pass inserts.
+    let (width, height, spp) = (host::WIDTH, host::HEIGHT, host::SPP);
+    let (_, first, image) = shade_from_hit::render(&Camera::new(width, height), spp, 1).unwrap();
+    let camera = trace_returns_colour::host::Camera::new(width, height);
+    let (_, first_2, image_2) = trace_returns_colour::render(&camera, spp, 1).unwrap();
+    let camera = whole_image::host::Camera::new(width, height);
+    let (_, first_3, image_3) = whole_image::render(&camera, spp, 1).unwrap();
+    for (first, image) in [(first, image), (first_2, image_2), (first_3, image_3)] {
+        assert!(
+            first.inserts > 100 && first.second_pass_inserts == 0,
+            "{first:?}"
+        );
+        assert_eq!(image.inserts, image.second_pass_inserts);
+        assert!(20 * image.second_pass_inserts <= first.inserts, "{image:?}");
+    }
 }

@@ -186,6 +186,45 @@ pub fn shade_without_diffuse(hit: &Hit, dir: Vec3, depth: u32, rng: &mut Rng) ->
     )
 }
 
+/// Where a camera path reaches its first diffuse lobe ([`first_diffuse`]): at `hit`,
+/// arriving along `dir` with throughput `beta` after `travelled` world units.
+pub struct DiffuseVertex {
+    pub beta: Vec3,
+    pub hit: Hit,
+    pub dir: Vec3,
+    pub travelled: f32,
+}
+
+/// The camera path of pixel (x, y) with `rng` (a jittered camera ray, its lobes picked as
+/// [`trace`] picks them) up to its first diffuse vertex, or the radiance it carried out of
+/// the scene first: the host's camera loop, stopped where a renderer with an irradiance
+/// cache takes over.
+pub fn first_diffuse(
+    camera: &Camera,
+    x: u32,
+    y: u32,
+    rng: &mut Rng,
+) -> Result<DiffuseVertex, Vec3> {
+    let mut dir = camera.direction(x as f32 + rng.next_f32(), y as f32 + rng.next_f32());
+    let (mut origin, mut beta, mut travelled) = (camera.eye, Vec3::ONE, 0.0);
+    for _ in 1..MAX_DEPTH {
+        let Some(hit) = intersect(origin, dir) else {
+            return Err(beta * sky(dir));
+        };
+        travelled += hit.t;
+        let Some((next, weight)) = pick_lobe(&hit, dir, rng) else {
+            return Ok(DiffuseVertex {
+                beta,
+                hit,
+                dir,
+                travelled,
+            });
+        };
+        (origin, dir, beta) = (hit.position + hit.normal * 1e-4, next, beta * weight);
+    }
+    Err(Vec3::ZERO)
+}
+
 /// The camera: a pinhole above the ground looking at the sphere.
 pub struct Camera {
     pub width: u32,
