@@ -83,6 +83,16 @@ pub use sampler::{
 pub use stats::CacheStats;
 pub use store::Interpolation;
 
+/// docs/integration.md's code blocks, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/integration.md")]
+mod integration_guide {}
+
+/// README.md's code blocks, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+mod readme {}
+
 /// Not part of the API, no semver: the spatial indices and the record store, for this
 /// crate's own index benchmarks (`benches/index.rs`, `benches/insertion.rs`).
 #[doc(hidden)]
