@@ -205,3 +205,59 @@ fn map_pixels<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<
         items.iter().map(f).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    use super::*;
+    use crate::geometry::Aabb;
+    use crate::query::QueryPoint;
+    use crate::sampler::{SampleRay, SampleResult, StratifiedParams, StratifiedSampler};
+
+    #[test]
+    fn the_first_pass_follows_every_path_and_the_image_pass_counts_its_inserts() {
+        let cache = IrradianceCache::builder(Aabb::new([-1.0; 3], [1.0; 3]))
+            .build()
+            .unwrap();
+        let sky = |_: &SampleRay| SampleResult::escaped([1.0; 3]);
+        let samplers = StratifiedSampler::per_thread(sky, StratifiedParams::default()).unwrap();
+        // Path 1 of each pixel reaches a second floor, 10 cm higher (seen in a mirror).
+        let vertex = |[x, y]: [u32; 2], path: u32| {
+            let p = [x as f32 * 0.01, y as f32 * 0.01, 0.1 * path as f32];
+            QueryPoint::new(p, [0.0, 0.0, 1.0]).with_pixel_size(0.01)
+        };
+        let settings = PassSettings {
+            paths_per_pixel: 2,
+            ..PassSettings::default()
+        };
+        let calls = AtomicU64::new(0);
+        let first_vertex = |pixel, path| {
+            calls.fetch_add(1, Ordering::Relaxed);
+            (path < 2).then(|| vertex(pixel, path))
+        };
+        let pass = fill_first_pass(&cache, 16, 8, &settings, first_vertex, &samplers);
+        assert_eq!(calls.load(Ordering::Relaxed), 2 * 16 * 8);
+        assert_eq!((pass.stats.lookups, pass.refused), (2 * 16 * 8, 0));
+        assert_eq!(pass.stats.second_pass_inserts, 0);
+        // Both floors got records: the image finds both without inserting.
+        let image = render_two_pass(&cache, 16, 8, &settings, &samplers, first_vertex, |p| {
+            let e = |path| cache.get_or_insert_with_shared(&vertex(p, path), &samplers);
+            (e(0).unwrap().is_hit(), e(1).unwrap().is_hit())
+        });
+        assert!(image.pixels.iter().all(|&hits| hits == (true, true)));
+        assert_eq!(image.image_pass.lookups, 2 * 16 * 8);
+        // A third floor the first pass never saw: every record it needs is a second-pass insert.
+        cache.set_mode(CacheMode::InterpolateAndFill);
+        let before = cache.stats();
+        for x in 0..16 {
+            let q = QueryPoint::new([x as f32 * 0.01, 0.0, 0.5], [0.0, 0.0, 1.0]);
+            cache
+                .get_or_insert_with_shared(&q.with_pixel_size(0.01), &samplers)
+                .unwrap();
+        }
+        let third = cache.stats().since(&before);
+        assert!(third.inserts > 0);
+        assert_eq!(third.second_pass_inserts, third.inserts);
+    }
+}

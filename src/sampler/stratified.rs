@@ -136,7 +136,13 @@ impl SampleResult {
 ///   hit beyond that start, however close: a record at a concave edge must see the wall
 ///   beside it, at distance ≈ 0, not slip under it.
 /// * **Radiance**: what arrives along the ray from the surface it hits, *without* emitted
-///   light the renderer already counts as direct lighting at the shading point.
+///   light the renderer already counts as direct lighting at the shading point, computed as
+///   the renderer's path tracer would continue a path from vertex
+///   [`SampleRay::depth`]` + 1` (Russian roulette, not a throughput cut-off, ends it without
+///   bias). A ray that escapes sees the environment: return its radiance with
+///   [`SampleResult::escaped`], unless direct lighting already samples it.
+/// * **Back faces**: report a hit on the side the surface's geometric normal points away
+///   from as such ([`SampleResult::back_face`]).
 /// * **Distance**: to the hit, `f32::INFINITY` for a ray that leaves the scene. Distances
 ///   are what the record's radius is made of; a ray that hits at distance 0 makes a record
 ///   of the minimum radius. The sampler treats hits closer than its contact distance as a
@@ -145,7 +151,8 @@ impl SampleResult {
 ///
 /// Implemented for closures `Fn(&SampleRay) -> SampleResult`; a renderer whose scene type
 /// implements it can hand the sampler a closure `|ray| scene.trace(ray)` to lend it by
-/// reference.
+/// reference. A renderer whose tracing function returns a colour wraps it in a
+/// [`TraceColour`](super::TraceColour). docs/integration.md walks through both.
 pub trait RayCaster {
     /// Traces `ray` and reports its radiance and hit distance.
     fn trace(&self, ray: &SampleRay) -> SampleResult;

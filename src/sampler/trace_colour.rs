@@ -100,3 +100,59 @@ where
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Mutex;
+
+    use super::*;
+    use crate::query::QueryPoint;
+    use crate::sampler::{HemisphereSampler, StratifiedParams, StratifiedSampler};
+
+    #[test]
+    fn reports_the_first_hit_and_hands_on_the_records_depth() {
+        let depths = Mutex::new(Vec::new());
+        // Back faces below 45° of elevation at distance 0.5, escapes (radiance 2) above.
+        let caster = TraceColour(|ray: &SampleRay, first: &mut FirstHit| {
+            depths.lock().unwrap().push(ray.depth);
+            if ray.direction.z < std::f32::consts::FRAC_1_SQRT_2 {
+                first.hit(0.5, true);
+                return [0.0; 3];
+            }
+            [2.0; 3]
+        });
+        let horizontal = SampleRay {
+            origin: glam::Vec3::ZERO,
+            direction: glam::Vec3::X,
+            normal: glam::Vec3::Z,
+            geometric_normal: glam::Vec3::Z,
+            diffuse_only: false,
+            seed: 0,
+            depth: 3,
+        };
+        let result = caster.trace(&horizontal);
+        assert_eq!((result.distance, result.back_face), (0.5, true));
+        let up = caster.trace(&SampleRay {
+            direction: glam::Vec3::Z,
+            ..horizontal
+        });
+        assert_eq!(up, SampleResult::escaped([2.0; 3]));
+
+        let params = StratifiedParams {
+            path_depth: 2,
+            contact_pixels: 0.0,
+            ..Default::default()
+        };
+        depths.lock().unwrap().clear();
+        let mut sampler = StratifiedSampler::new(caster, params).unwrap();
+        let e = sampler.sample(&QueryPoint::new([0.0; 3], [0.0, 0.0, 1.0]));
+        // Half the cosine-weighted hemisphere (sin²θ > 1/2) sees the sky: E = π.
+        assert!(
+            (e.irradiance.x - std::f32::consts::PI).abs() < 0.05,
+            "{e:?}"
+        );
+        // Half the rays hit at 0.5: the harmonic mean is 1 / (½ · 2).
+        assert!((e.harmonic_mean_distance - 1.0).abs() < 1e-5, "{e:?}");
+        assert!(depths.lock().unwrap().iter().all(|&d| d == 2));
+    }
+}
