@@ -81,8 +81,10 @@ pub fn render(camera: &Camera, spp: u32, seed: u64) -> Result<Rendered, Box<dyn 
         };
         (0..spp).map(sample).sum::<Vec3>() / spp as f32
     };
-    let mut settings = PassSettings::default();
-    settings.paths_per_pixel = spp;
+    let settings = PassSettings {
+        paths_per_pixel: spp,
+        ..PassSettings::default()
+    };
     let (w, h) = (camera.width, camera.height);
     let image = render_two_pass(&cache, w, h, &settings, &samplers, first_vertex, pixel);
     Ok((image.pixels, image.first_pass.stats, image.image_pass))

@@ -1,6 +1,8 @@
 //! The three integration examples (`examples/host_*.rs`, docs/integration.md) render their
 //! scene with the cache, and each image's mean matches the host's own path tracing at the
 //! same resolution and samples per pixel, within that path tracing's noise.
+// Each example includes the host module; the test takes the examples as they are.
+#![allow(clippy::duplicate_mod)]
 
 #[allow(dead_code)]
 #[path = "../examples/host_shade_from_hit.rs"]
