@@ -35,7 +35,10 @@
 //! ```
 //!
 //! `docs/design.md` maps the modules and gives the formulas; `docs/integration.md` links the
-//! crate into an existing tracer (a tracer on its own vector types: [`CacheQuery`]).
+//! crate into an existing tracer, for three shapes of renderer: one that shades from a hit
+//! (a [`RayCaster`] closure), one whose tracing function returns a colour
+//! ([`sampler::TraceColour`]), and one that renders whole images from a per-pixel function
+//! ([`passes::render_two_pass`]); a tracer on its own vector types: [`CacheQuery`].
 #![deny(missing_docs)]
 // `!(x < y)` is how this crate rejects NaN together with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
