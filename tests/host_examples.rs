@@ -19,7 +19,7 @@ use shade_from_hit::host::{self, Camera};
 /// Cache renders per shape, with different sampler and camera seeds.
 const SEEDS: u64 = 2;
 /// Reference paths per pixel (its standard error is rescaled to the examples' `SPP`).
-const REFERENCE_SPP: u32 = 64;
+const REFERENCE_SPP: u32 = 256;
 
 /// The mean of `render` over [`SEEDS`] seeds and the standard error of that mean.
 fn mean_over_seeds(render: impl Fn(u64) -> f64) -> (f64, f64) {

@@ -21,8 +21,9 @@ pub struct PassSettings {
     /// hit (a Fresnel coat, glass) should take about as many paths as the second pass has
     /// samples per pixel that reach a diffuse vertex through another lobe (4–16), so that
     /// the points seen through mirrors get their records in the first pass, not the second.
+    /// 0 counts as 1.
     pub paths_per_pixel: u32,
-    /// Pixels per wave ([`IrradianceCache::fill_wave`]). Default 256.
+    /// Pixels per wave ([`IrradianceCache::fill_wave`]); 0 counts as 1. Default 256.
     pub wave_pixels: usize,
     /// The image pass's mode. Default [`CacheMode::InterpolateAndFill`] (misses inserted,
     /// counted in [`CacheStats::second_pass_inserts`]); [`CacheMode::InterpolateAndSample`]
