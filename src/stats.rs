@@ -48,10 +48,10 @@ impl CacheStats {
     /// `records` as now. The statistics of one pass are `after.since(&before)`.
     ///
     /// ```
-    /// use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
+    /// use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint, glam::Vec3};
     ///
     /// let cache = IrradianceCache::builder(Aabb::new([0.0; 3], [1.0; 3])).build()?;
-    /// let mut sky = |_: &QueryPoint| HemisphereEstimate::uniform([3.0; 3].into(), 1.0);
+    /// let mut sky = |_: &QueryPoint| HemisphereEstimate::uniform(Vec3::splat(3.0), 1.0);
     /// let at = |x: f32| QueryPoint::new([x, 0.5, 0.0], [0.0, 0.0, 1.0]);
     /// cache.get_or_insert_with(&at(0.1), &mut sky)?;
     /// let before = cache.stats();
