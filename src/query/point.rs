@@ -162,6 +162,19 @@ impl QueryPoint {
 
     /// The same query with a geometric normal ([`CacheQuery::geometric_normal`]), turned to
     /// the side of the shading normal; a zero or non-finite one is ignored.
+    ///
+    /// Neither its length nor its side matters, so a triangle's normal is one call: the
+    /// cross product of two edges, whatever the winding. Give it where it differs from the
+    /// shading normal (interpolated vertex normals, bump maps).
+    ///
+    /// ```
+    /// use irradiance_cache::{QueryPoint, glam::Vec3};
+    ///
+    /// let (a, b, c) = (Vec3::ZERO, Vec3::new(0.0, 2.0, 0.0), Vec3::new(2.0, 0.0, 0.0));
+    /// let query = QueryPoint::new([0.5, 0.5, 0.0], [0.1, 0.0, 1.0])
+    ///     .with_geometric_normal((b - a).cross(c - a));
+    /// assert_eq!(query.geometric_normal, Some(Vec3::Z));
+    /// ```
     #[must_use]
     pub fn with_geometric_normal(mut self, geometric_normal: impl Into<[f32; 3]>) -> Self {
         self.geometric_normal = oriented_geometric_normal(vec3(geometric_normal), self.normal);
