@@ -8,6 +8,11 @@
 //! the write lock. Printed first: a table of the slowest and the median insertion while the
 //! cache fills, per slice of 1000 records; then criterion measures one more such insertion
 //! into the filled cache (`insert/worst-case`; each iteration adds a record).
+//!
+//! A second scenario (issue 25): 10⁴ records clustered within 10⁻⁵ of one point but not
+//! near-coincident (the new record's footprint is only a few times the cluster), R falling
+//! linearly from 5 to 10⁻⁴ (`World { min: 1e-4, max: 0.8 }`), so again every insertion lowers
+//! the R of every record cached. `IC_CLUSTER_RECORDS=n` runs it with n records instead.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -20,13 +25,53 @@ use irradiance_cache::{Aabb, HemisphereEstimate, IrradianceCache, QueryPoint};
 const RECORDS: usize = 10_000;
 
 fn cache() -> IrradianceCache {
+    cache_with(0.001, 0.5)
+}
+
+fn cache_with(min: f32, max: f32) -> IrradianceCache {
     IrradianceCache::builder(Aabb::new(Vec3::ZERO, Vec3::splat(10.0)))
-        .limits(SpacingLimits::World {
-            min: 0.001,
-            max: 0.5,
-        })
+        .limits(SpacingLimits::World { min, max })
         .build()
         .unwrap()
+}
+
+/// Record `i` of `n` of the cluster scenario: a pseudo-random point within 10⁻⁵ of
+/// (5, 5, 5), R falling linearly from 5 to 10⁻⁴.
+fn clustered(i: usize, n: usize) -> (QueryPoint, HemisphereEstimate) {
+    // A Weyl sequence per axis: deterministic, spread over the cube [0, 10⁻⁵)³.
+    let frac = |a: f64| ((i as f64 + 1.0) * a).fract() as f32;
+    let jitter = Vec3::new(frac(0.754_877_666), frac(0.569_840_291), frac(0.362_436_9)) * 1e-5;
+    let point = QueryPoint::new(Vec3::splat(5.0) + jitter, Vec3::Z);
+    let t = i as f32 / (n.max(2) - 1) as f32;
+    let r = 5.0 - (5.0 - 1e-4) * t;
+    (point, HemisphereEstimate::uniform(Vec3::ONE, r))
+}
+
+/// The cluster scenario: the slowest and the median insertion, the minimum over `runs` runs.
+fn bench_cluster(runs: usize) {
+    let n = std::env::var("IC_CLUSTER_RECORDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(RECORDS);
+    let mut best = vec![Duration::MAX; n];
+    let mut reclamps = 0;
+    for _ in 0..runs {
+        let cache = cache_with(1e-4, 0.8);
+        for (i, slot) in best.iter_mut().enumerate() {
+            let (point, estimate) = clustered(i, n);
+            let start = Instant::now();
+            cache.insert(black_box(&point), &estimate).unwrap();
+            *slot = (*slot).min(start.elapsed());
+        }
+        reclamps = cache.stats().reclamps;
+    }
+    let worst = best.iter().max().unwrap();
+    println!(
+        "clustered within 1e-5, R from 5 to 1e-4: worst single insertion among {n} records \
+         {:.1} µs, median {:.1} µs (min over {runs} runs); re-clamps per run {reclamps}",
+        micros(*worst),
+        micros(median(&mut best.clone()))
+    );
 }
 
 /// Record `i`: within 1.2·10⁻⁶ (a few f32 ulps) of (5, 5, 5), R falling from 2 to 0.1.
@@ -72,6 +117,7 @@ fn bench_insertion(c: &mut Criterion) {
         cache = Some(filled);
     }
     let cache = cache.unwrap();
+    bench_cluster(RUNS);
     let best: Vec<Duration> = (0..RECORDS)
         .map(|i| runs.iter().map(|t| t[i]).min().unwrap())
         .collect();

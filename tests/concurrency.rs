@@ -59,7 +59,8 @@ fn cache() -> IrradianceCache {
 }
 
 /// Every overlapping pair (‖pⱼ − pₖ‖ < a·R'ⱼ + a·R'ₖ, the test neighbor clamping uses)
-/// satisfies the neighbor-clamping inequality, every record its clamp.
+/// satisfies the neighbor-clamping inequality (up to f32 rounding, 2⁻²⁰), every record its
+/// clamp.
 fn check_invariants(records: &[Record], accuracy: f32) {
     for r in records {
         assert_eq!(
@@ -72,7 +73,7 @@ fn check_invariants(records: &[Record], accuracy: f32) {
             let d = r.position.distance(k.position);
             let overlapping = d < accuracy * r.radius + accuracy * k.radius;
             assert!(
-                !overlapping || r.radius_unclamped <= k.radius_unclamped + d,
+                !overlapping || r.radius_unclamped <= (k.radius_unclamped + d) * (1.0 + 1.0 / 1_048_576.0),
                 "R = {} > {} + {d}",
                 r.radius_unclamped,
                 k.radius_unclamped

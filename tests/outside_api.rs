@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{check_invariants, crc32c, plain_record};
+use common::{TRIANGLE_ROUNDING, check_invariants, crc32c, plain_record};
 use irradiance_cache::config::{SpacingLimits, Weighting};
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::persist::{self, CacheFile, Fingerprint, PersistError};
@@ -184,7 +184,7 @@ fn near_coincident_records_are_reclamped_at_most_once_per_insertion() {
         for rk in &records {
             let d = rj.position.distance(rk.position);
             if d < a * (rj.radius + rk.radius) {
-                assert!(rj.radius_unclamped <= rk.radius_unclamped + d);
+                assert!(rj.radius_unclamped <= (rk.radius_unclamped + d) * TRIANGLE_ROUNDING);
             }
         }
     }

@@ -9,7 +9,7 @@ use crate::config::CacheConfig;
 use crate::error::CacheError;
 use crate::estimate::HemisphereEstimate;
 use crate::index::RecordIndex;
-use crate::neighbor::{ClampReport, ClampScratch, clamp_new_record, propagate};
+use crate::neighbor::{ClampReport, ClampScratch, apply, plan};
 use crate::query::QueryPoint;
 use crate::record::{Record, RecordId};
 use crate::spacing::prepare_record;
@@ -50,8 +50,13 @@ pub(crate) fn prepare<W>(
 /// Step 5 (neighbor clamping, if configured) and indexing of `record` in `store`, counted
 /// in `stats`.
 ///
+/// Every call of the weight function — the caller's code for a custom
+/// [`WeightFunction`] — happens before the first change to `store`: the clamping is planned
+/// on copies ([`propagate`]), then the record is pushed and the plan applied by crate code
+/// alone. A panicking weight function thus leaves the store and the counters as they were.
+///
 /// # Errors
-/// [`CacheError::Full`] at 2³² − 1 records.
+/// [`CacheError::Full`] at 2³² − 1 records (before any work).
 pub(crate) fn link<W: WeightFunction, I: RecordIndex>(
     config: &CacheConfig<W>,
     store: &mut RecordStore<I>,
@@ -59,13 +64,16 @@ pub(crate) fn link<W: WeightFunction, I: RecordIndex>(
     stats: &StatsCounters,
     mut record: Record,
 ) -> Result<RecordId, CacheError> {
+    if store.len() >= u32::MAX as usize {
+        return Err(CacheError::Full);
+    }
     let base_accuracy = config.accuracy;
     let weighting = &config.weighting;
     let influence = |r: &Record| weighting.support_radius(r, base_accuracy);
     let spacing = &config.spacing;
     let mut report = ClampReport::default();
     if spacing.neighbor_clamping {
-        report.new_record_clamped = clamp_new_record(
+        report = plan(
             store,
             &mut record,
             &influence,
@@ -74,9 +82,10 @@ pub(crate) fn link<W: WeightFunction, I: RecordIndex>(
         );
     }
     let support = index_support(config, &record);
+    // From here on no user code runs.
     let id = store.push(record, support)?;
     if spacing.neighbor_clamping {
-        report.reclamps = propagate(store, id, &influence, spacing.gradient_scaling, scratch);
+        apply(store, scratch, spacing.gradient_scaling);
     }
     stats.add(Counter::Inserts, 1);
     stats.add(

@@ -88,6 +88,9 @@ pub fn unit_offsets() -> impl Strategy<Value = (Vec3, Vec3)> {
 }
 
 /// Every property the class implies for a set of records.
+/// 1 + 2⁻²⁰: the f32 rounding up to which neighbor clamping keeps the triangle inequality.
+pub const TRIANGLE_ROUNDING: f32 = 1.0 + 1.0 / 1_048_576.0;
+
 pub fn check_invariants(records: &[Record], accuracy: f32) -> Result<(), TestCaseError> {
     for (j, rj) in records.iter().enumerate() {
         // Rmin ≤ R' ≤ Rmax, and R' is exactly the clamp of the current R.
@@ -122,12 +125,13 @@ pub fn check_invariants(records: &[Record], accuracy: f32) -> Result<(), TestCas
             prop_assert!(a.ratio >= 0.5 && a.ratio <= 1.0);
             prop_assert!(a.minor_axis.dot(rj.normal).abs() < 1e-3);
         }
-        // Neighbor clamping: Rj ≤ Rk + ‖pj − pk‖ for every overlapping pair.
+        // Neighbor clamping: Rj ≤ Rk + ‖pj − pk‖ for every overlapping pair, up to the f32
+        // rounding of two bounds from the same insertion (docs/design.md, 2⁻²⁰).
         for rk in records {
             let d = rj.position.distance(rk.position);
             if d < accuracy * (rj.radius + rk.radius) {
                 prop_assert!(
-                    rj.radius_unclamped <= rk.radius_unclamped + d,
+                    rj.radius_unclamped <= (rk.radius_unclamped + d) * TRIANGLE_ROUNDING,
                     "R_j = {} > R_k + d = {} + {d}",
                     rj.radius_unclamped,
                     rk.radius_unclamped
