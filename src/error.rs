@@ -35,6 +35,11 @@ pub enum EstimateError {
     NonFiniteIrradiance,
     /// The distance that sets the record radius is NaN.
     NanDistance,
+    /// Every ray of the estimate was dropped — its radiance NaN or infinite, or its distance
+    /// NaN (a ray the caster could not trace): the estimate reports
+    /// [`invalid_samples`](crate::HemisphereEstimate::invalid_samples) but a
+    /// [`ray_count`](crate::HemisphereEstimate::ray_count) of 0.
+    NoValidRays,
 }
 
 impl fmt::Display for EstimateError {
@@ -42,6 +47,7 @@ impl fmt::Display for EstimateError {
         f.write_str(match self {
             Self::NonFiniteIrradiance => "estimated irradiance is NaN or infinite",
             Self::NanDistance => "estimated ray distance is NaN",
+            Self::NoValidRays => "every ray's radiance was NaN or infinite or its distance NaN",
         })
     }
 }

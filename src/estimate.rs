@@ -20,10 +20,15 @@ pub struct HemisphereEstimate {
     /// Shortest ray length (rays near the tangent plane excluded), `f32::INFINITY` when every
     /// ray escaped.
     pub minimum_distance: f32,
-    /// Number of rays cast (of the final hemisphere, without those below the geometric
-    /// surface).
+    /// Number of rays the estimate is made from: cast (of the final hemisphere, without
+    /// those below the geometric surface) and not dropped.
     pub ray_count: u32,
-    /// Rays whose radiance or distance had to be sanitised (NaN, infinite or negative).
+    /// Rays dropped (a NaN or infinite radiance channel, or a NaN distance: a ray the caster
+    /// could not trace) or sanitised (a negative radiance channel read as 0, a negative
+    /// distance as 0). An estimate with such rays is counted in
+    /// [`CacheStats::sanitised_estimates`](crate::CacheStats::sanitised_estimates); one with
+    /// invalid samples and a `ray_count` of 0 is refused
+    /// ([`EstimateError::NoValidRays`](crate::EstimateError::NoValidRays)).
     pub invalid_samples: u32,
     /// The point touched another surface and the hemisphere was sampled again from beside
     /// it ([`StratifiedParams::contact_pixels`](crate::sampler::StratifiedParams::contact_pixels));

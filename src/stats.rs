@@ -9,7 +9,8 @@ use crate::sync::{default_shard_count, thread_slot};
 pub struct CacheStats {
     /// Records in the cache.
     pub records: u64,
-    /// Lookups made (through `lookup` and `get_or_insert_with`).
+    /// Lookups made, hits + misses: every call of `lookup`, `lookup_with_accuracy` and
+    /// `get_or_insert_with`, and every query of `fill_wave`.
     pub lookups: u64,
     /// Lookups that found at least one contributing record.
     pub hits: u64,
@@ -19,10 +20,12 @@ pub struct CacheStats {
     pub inserts: u64,
     /// Misses sampled and answered but not stored ([`crate::CacheMode::InterpolateAndSample`]).
     pub sampled_not_inserted: u64,
-    /// Estimates refused as invalid (NaN or infinite irradiance, NaN distance).
+    /// Estimates refused as invalid (NaN or infinite irradiance, NaN distance, every ray
+    /// dropped: `EstimateError::NoValidRays`).
     pub rejected_estimates: u64,
     /// Estimates that needed sanitising (negative irradiance, non-finite gradient, negative
-    /// distance); see `crate::spacing::prepare_record`.
+    /// distance; see `crate::spacing::prepare_record`), or whose sampler dropped or
+    /// sanitised rays ([`crate::HemisphereEstimate::invalid_samples`]).
     pub sanitised_estimates: u64,
     /// New records whose R was lowered by a neighbour (neighbor clamping, step 1).
     pub neighbor_clamps: u64,

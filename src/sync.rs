@@ -6,6 +6,10 @@
 //! write lock in order, so it excludes all readers. All shards hold clones of one `Arc`: the
 //! writer drops the clones of shards 1.., mutates the now-unique value in place, and hands
 //! the clones back when its guard drops. No `unsafe`.
+//!
+//! Poisoning is ignored on purpose: no caller code runs while a writer changes the value (an
+//! insertion plans its neighbor clamping, calling the weight function, before its first
+//! change), so a panic under the lock leaves the value as consistent as before it.
 
 use std::ops::{Deref, DerefMut};
 use std::sync::atomic::{AtomicUsize, Ordering};

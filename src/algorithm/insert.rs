@@ -6,7 +6,7 @@
 //! the record is then indexed with its support at the largest lookup accuracy.
 
 use crate::config::CacheConfig;
-use crate::error::CacheError;
+use crate::error::{CacheError, EstimateError};
 use crate::estimate::HemisphereEstimate;
 use crate::index::RecordIndex;
 use crate::neighbor::{ClampReport, ClampScratch, apply, plan};
@@ -21,8 +21,8 @@ use crate::weight::WeightFunction;
 /// resamples, sanitised and rejected estimates).
 ///
 /// # Errors
-/// [`CacheError::Estimate`] for an estimate with NaN or infinite irradiance or a NaN
-/// distance.
+/// [`CacheError::Estimate`] for an estimate with NaN or infinite irradiance, a NaN
+/// distance, or no ray left ([`EstimateError::NoValidRays`]).
 pub(crate) fn prepare<W>(
     config: &CacheConfig<W>,
     scene_size: f32,
@@ -33,9 +33,16 @@ pub(crate) fn prepare<W>(
     if estimate.contact_resampled {
         stats.add(Counter::ContactResamples, 1);
     }
-    match prepare_record(point, estimate, &config.spacing, scene_size) {
+    // Rays dropped or sanitised by the sampler; with none left, nothing to make a record of.
+    let invalid_rays = estimate.invalid_samples > 0;
+    let result = if invalid_rays && estimate.ray_count == 0 {
+        Err(EstimateError::NoValidRays)
+    } else {
+        prepare_record(point, estimate, &config.spacing, scene_size)
+    };
+    match result {
         Ok((record, sanitised)) => {
-            if sanitised.any() {
+            if sanitised.any() || invalid_rays {
                 stats.add(Counter::SanitisedEstimates, 1);
             }
             Ok(record)

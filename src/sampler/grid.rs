@@ -264,8 +264,7 @@ impl HemisphereGrid {
     }
 
     /// The traced cell with the closest hit (`None` if no cell above the surface was
-    /// traced). NaN distances are sanitised to escaped in `estimate`; `total_cmp` puts them
-    /// last.
+    /// traced). Rays with a NaN distance are dropped, here as in `estimate`.
     pub(crate) fn closest_hit(&self) -> Option<&HemisphereCell> {
         self.cells
             .iter()
@@ -284,9 +283,14 @@ impl HemisphereGrid {
     /// moves with the point, so light does not enter or leave through it.
     ///
     /// # Sanitisation
-    /// A radiance channel that is negative, NaN or infinite counts as 0; a NaN distance
-    /// counts as escaped and a negative one as 0 (both are counted in
-    /// [`HemisphereEstimate::invalid_samples`]). Walls at distance 0 contribute no gradient
+    /// A ray with a NaN or infinite radiance channel, or a NaN distance (a ray the caster
+    /// could not trace), is dropped: it carries no light, no distance and no gradient wall,
+    /// and the irradiance and rotational gradient are scaled by the rays above the surface
+    /// over the rays kept (the kept rays stand in for it). A negative radiance channel counts
+    /// as 0, a negative distance as 0. Both are counted in
+    /// [`HemisphereEstimate::invalid_samples`]; `ray_count` counts the rays kept, so an
+    /// estimate whose every ray was dropped has invalid samples and no ray, and the cache
+    /// refuses it ([`EstimateError::NoValidRays`](crate::EstimateError::NoValidRays)). Walls at distance 0 contribute no gradient
     /// term (the harmonic mean is then 0 and the record gets the minimum radius). A gradient
     /// that still overflows is reported as zero.
     pub fn estimate(&self, grazing_angle: f32) -> HemisphereEstimate {
@@ -294,19 +298,20 @@ impl HemisphereGrid {
         let mut invalid = 0_u32;
         let mut radiance = Vec::with_capacity(self.cells.len());
         let mut distance = Vec::with_capacity(self.cells.len());
+        // Per cell: traced and kept (above the surface, not dropped).
+        let mut kept = Vec::with_capacity(self.cells.len());
         for cell in &self.cells {
-            if cell.below_surface {
+            let l = cell.radiance;
+            let dropped = !l.is_finite() || cell.distance.is_nan();
+            kept.push(!cell.below_surface && !dropped);
+            if cell.below_surface || dropped {
+                invalid += u32::from(!cell.below_surface);
                 radiance.push(Vec3::ZERO);
                 distance.push(f32::INFINITY);
                 continue;
             }
-            let l = cell.radiance;
             let clean = cell.sanitised_radiance();
-            let d = if cell.distance.is_nan() {
-                f32::INFINITY
-            } else {
-                cell.distance.max(0.0)
-            };
+            let d = cell.distance.max(0.0);
             invalid += u32::from(clean != l || d != cell.distance);
             radiance.push(clean);
             distance.push(d);
@@ -318,7 +323,7 @@ impl HemisphereGrid {
         let mut sum = DVec3::ZERO;
         let mut inverse_distances = 0.0_f32;
         let mut traced = 0_u32;
-        let open = |i: usize| !self.cells[i].below_surface;
+        let open = |i: usize| kept[i];
         let mut minimum = f32::INFINITY;
         let min_cos = grazing_angle.clamp(0.0, PI / 2.0).sin();
         let mut rotational = [Vec3::ZERO; 3];
@@ -380,9 +385,17 @@ impl HemisphereGrid {
             add(&mut translational, azimuthal_column, wall_perp);
         }
 
+        // Dropped rays: the kept ones stand in for them (rays above the surface / kept).
+        let above = self.cells.iter().filter(|c| !c.below_surface).count() as u32;
+        let stand_in = if traced > 0 && traced < above {
+            f64::from(above) / f64::from(traced)
+        } else {
+            1.0
+        };
+        rotational = rotational.map(|g| g * stand_in as f32);
         let finite_or_zero = |g: [Vec3; 3]| g.map(|v| if v.is_finite() { v } else { Vec3::ZERO });
         // Radiance near f32::MAX saturates instead of overflowing.
-        let irradiance = (sum * cell_weight).min(DVec3::splat(f64::from(f32::MAX)));
+        let irradiance = (sum * cell_weight * stand_in).min(DVec3::splat(f64::from(f32::MAX)));
         // N / Σ 1/rᵢ over the traced rays; ∞ if none hit anything (or none was traced).
         let harmonic_mean_distance = if inverse_distances > 0.0 {
             traced as f32 / inverse_distances
