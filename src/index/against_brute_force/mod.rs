@@ -426,3 +426,56 @@ proptest! {
         prop_assert_eq!(octree.stats().reclamps, brute.stats().reclamps);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Issue 25, defect 5: a cluster within 10⁻⁵ of one point (where records overlapping the
+    /// new one take their direct bound without a query) among records up to a few footprints
+    /// away (reached only through chains, so the outer relaxation and Dijkstra's loop run):
+    /// the octree cache builds the records the brute-force cache builds, re-clamping each
+    /// record at most once per insertion, and keeps the triangle inequality to rounding.
+    #[test]
+    fn clusters_among_spread_records_match_brute_force(
+        inserts in vec(
+            (any::<bool>(), (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0), -4.0f32..0.7),
+            1..120,
+        ),
+        descending in any::<bool>(),
+    ) {
+        let mut inserts = inserts;
+        if descending {
+            // Each new record the smallest: the most clamping, chains through the cluster.
+            inserts.sort_by(|a, b| b.2.total_cmp(&a.2));
+        }
+        let build = || {
+            IrradianceCache::builder(bounds()).limits(SpacingLimits::World { min: 1e-4, max: 0.8 })
+        };
+        let octree = over::<Octree>(build());
+        let brute = over::<BruteForce>(build());
+        for (i, &(in_cluster, (x, y, z), log_r)) in inserts.iter().enumerate() {
+            let spread = if in_cluster { 1e-5 } else { 0.5 };
+            let q = QueryPoint::new(Vec3::splat(5.0) + Vec3::new(x, y, z) * spread, Vec3::Z);
+            let e = HemisphereEstimate::uniform(Vec3::ONE, 10f32.powf(log_r));
+            let before = octree.stats().reclamps;
+            octree.insert(&q, &e).unwrap();
+            brute.insert(&q, &e).unwrap();
+            prop_assert!(octree.stats().reclamps - before <= i as u64);
+        }
+        let records = octree.records();
+        prop_assert_eq!(&records, &brute.records());
+        prop_assert_eq!(octree.stats(), brute.stats());
+        let a = octree.config().accuracy;
+        for rj in &records {
+            for rk in &records {
+                let d = rj.position.distance(rk.position);
+                if d < a * (rj.radius + rk.radius) {
+                    prop_assert!(
+                        rj.radius_unclamped <= (rk.radius_unclamped + d) * (1.0 + crate::neighbor::ROUNDING),
+                        "{} > {} + {}", rj.radius_unclamped, rk.radius_unclamped, d
+                    );
+                }
+            }
+        }
+    }
+}
