@@ -190,7 +190,12 @@ impl<W: WeightFunction> IrradianceCache<W> {
     ///
     /// # Errors
     /// [`CacheError::Query`] for a bad query, [`CacheError::Estimate`] for an estimate with
-    /// NaN or infinite irradiance or a NaN distance, [`CacheError::Full`] at 2³² − 1 records.
+    /// NaN or infinite irradiance, a NaN distance or no ray left
+    /// ([`EstimateError::NoValidRays`](crate::EstimateError::NoValidRays): every ray of the
+    /// sampler dropped), [`CacheError::Full`] at 2³² − 1 records.
+    ///
+    /// A panic in the weight function during the insertion leaves the cache as it was: every
+    /// call of it happens before the first change.
     pub fn insert<Q: CacheQuery + ?Sized>(
         &self,
         query: &Q,

@@ -73,7 +73,8 @@ fn check_invariants(records: &[Record], accuracy: f32) {
             let d = r.position.distance(k.position);
             let overlapping = d < accuracy * r.radius + accuracy * k.radius;
             assert!(
-                !overlapping || r.radius_unclamped <= (k.radius_unclamped + d) * (1.0 + 1.0 / 1_048_576.0),
+                !overlapping
+                    || r.radius_unclamped <= (k.radius_unclamped + d) * (1.0 + 1.0 / 1_048_576.0),
                 "R = {} > {} + {d}",
                 r.radius_unclamped,
                 k.radius_unclamped

@@ -50,8 +50,9 @@ pub struct HemisphereCell {
 }
 
 impl HemisphereCell {
-    /// The radiance the estimates use: a negative or non-finite channel reads as 0 (the one
-    /// sanitiser of the grid's estimate and the Hessian).
+    /// The radiance with a negative or non-finite channel read as 0, as the Hessian uses it.
+    /// [`HemisphereGrid::estimate`] instead drops a ray with a non-finite channel (or a NaN
+    /// distance) and reads only negative channels as 0.
     #[must_use]
     pub fn sanitised_radiance(&self) -> Vec3 {
         let l = self.radiance;

@@ -122,6 +122,9 @@ impl SampleResult {
 ///   of the minimum radius. The sampler treats hits closer than its contact distance as a
 ///   sign that the shading point sits on another surface (a concave edge or a crack) and
 ///   samples again from a point moved off it (see [`StratifiedParams::contact_distance`]).
+/// * A NaN or infinite radiance channel, or a NaN distance, drops the ray (see
+///   [`HemisphereGrid::estimate`]); if every ray is dropped
+///   the cache refuses the estimate (`EstimateError::NoValidRays`).
 ///
 /// Implemented for closures `Fn(&SampleRay) -> SampleResult`; a renderer whose scene type
 /// implements it can hand the sampler a closure `|ray| scene.trace(ray)` to lend it by
