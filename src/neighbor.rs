@@ -28,19 +28,20 @@
 //! records that do *not* overlap j, and those are all found by one query around j grown to the
 //! lowered records' influence regions (kept only if their R exceeds Rⱼ + d, i.e. if any path
 //! could still lower them). A record lowered through a chain queries its neighbours as usual.
-//! The work of one insertion is thus: three index queries around j (step 1, its overlap set
-//! N, the grown set G), O(|N| log |N|) for the heap, |N| · |G \ N| distance tests, and one
-//! query per record lowered through a chain — linear in the size of a cluster of records
-//! around j, where the per-record queries cost n² for n records.
+//! The work of one insertion is thus: two index queries around j (step 1's, whose
+//! candidates also hold j's overlap set N, and the grown set G), O(|N| log |N|) for the heap
+//! (none when no outer record exists), |N| · |outer| distance tests, and one query per record
+//! lowered through a chain — linear in the size of a cluster of records around j, where a
+//! query per lowered record costs n² for n records.
 //!
 //! Two records both lowered directly keep the inequality up to f32 rounding: each bound is
 //! one f32 sum, the test of the pair another, so Rₓ ≤ (Rₖ + ‖pₓ − pₖ‖)·(1 + 2⁻²⁰).
 //! Every other pair keeps it exactly as computed in f32.
 //!
 //! # No user code during the mutation
-//! The weight function (`influence`, possibly the caller's [`WeightFunction`]
-//! (crate::WeightFunction)) is called while the clamping is *planned*, on copies of the
-//! records; the plan ([`ClampScratch::lowered`]) is applied afterwards by crate code alone. A
+//! The weight function (`influence`, possibly the caller's
+//! [`WeightFunction`](crate::config::WeightFunction)) is called while the clamping is
+//! *planned*, on copies of the records; the plan ([`ClampScratch::lowered`]) is applied afterwards by crate code alone. A
 //! panicking weight function therefore leaves the store as it was.
 
 use std::cmp::Reverse;
