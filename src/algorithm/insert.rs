@@ -6,10 +6,10 @@
 //! the record is then indexed with its support at the largest lookup accuracy.
 
 use crate::config::CacheConfig;
-use crate::error::CacheError;
+use crate::error::{CacheError, EstimateError};
 use crate::estimate::HemisphereEstimate;
 use crate::index::RecordIndex;
-use crate::neighbor::{ClampReport, ClampScratch, clamp_new_record, propagate};
+use crate::neighbor::{ClampReport, ClampScratch, apply, plan};
 use crate::query::QueryPoint;
 use crate::record::{Record, RecordId};
 use crate::spacing::prepare_record;
@@ -21,8 +21,8 @@ use crate::weight::WeightFunction;
 /// resamples, sanitised and rejected estimates).
 ///
 /// # Errors
-/// [`CacheError::Estimate`] for an estimate with NaN or infinite irradiance or a NaN
-/// distance.
+/// [`CacheError::Estimate`] for an estimate with NaN or infinite irradiance, a NaN
+/// distance, or no ray left ([`EstimateError::NoValidRays`]).
 pub(crate) fn prepare<W>(
     config: &CacheConfig<W>,
     scene_size: f32,
@@ -33,9 +33,16 @@ pub(crate) fn prepare<W>(
     if estimate.contact_resampled {
         stats.add(Counter::ContactResamples, 1);
     }
-    match prepare_record(point, estimate, &config.spacing, scene_size) {
+    // Rays dropped or sanitised by the sampler; with none left, nothing to make a record of.
+    let invalid_rays = estimate.invalid_samples > 0;
+    let result = if invalid_rays && estimate.ray_count == 0 {
+        Err(EstimateError::NoValidRays)
+    } else {
+        prepare_record(point, estimate, &config.spacing, scene_size)
+    };
+    match result {
         Ok((record, sanitised)) => {
-            if sanitised.any() {
+            if sanitised.any() || invalid_rays {
                 stats.add(Counter::SanitisedEstimates, 1);
             }
             Ok(record)
@@ -50,8 +57,13 @@ pub(crate) fn prepare<W>(
 /// Step 5 (neighbor clamping, if configured) and indexing of `record` in `store`, counted
 /// in `stats`.
 ///
+/// Every call of the weight function — the caller's code for a custom
+/// [`WeightFunction`] — happens before the first change to `store`: the clamping is planned
+/// on copies ([`propagate`]), then the record is pushed and the plan applied by crate code
+/// alone. A panicking weight function thus leaves the store and the counters as they were.
+///
 /// # Errors
-/// [`CacheError::Full`] at 2³² − 1 records.
+/// [`CacheError::Full`] at 2³² − 1 records (before any work).
 pub(crate) fn link<W: WeightFunction, I: RecordIndex>(
     config: &CacheConfig<W>,
     store: &mut RecordStore<I>,
@@ -59,13 +71,16 @@ pub(crate) fn link<W: WeightFunction, I: RecordIndex>(
     stats: &StatsCounters,
     mut record: Record,
 ) -> Result<RecordId, CacheError> {
+    if store.len() >= u32::MAX as usize {
+        return Err(CacheError::Full);
+    }
     let base_accuracy = config.accuracy;
     let weighting = &config.weighting;
     let influence = |r: &Record| weighting.support_radius(r, base_accuracy);
     let spacing = &config.spacing;
     let mut report = ClampReport::default();
     if spacing.neighbor_clamping {
-        report.new_record_clamped = clamp_new_record(
+        report = plan(
             store,
             &mut record,
             &influence,
@@ -74,9 +89,10 @@ pub(crate) fn link<W: WeightFunction, I: RecordIndex>(
         );
     }
     let support = index_support(config, &record);
+    // From here on no user code runs.
     let id = store.push(record, support)?;
     if spacing.neighbor_clamping {
-        report.reclamps = propagate(store, id, &influence, spacing.gradient_scaling, scratch);
+        apply(store, scratch, spacing.gradient_scaling);
     }
     stats.add(Counter::Inserts, 1);
     stats.add(
