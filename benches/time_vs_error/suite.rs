@@ -84,7 +84,7 @@ fn run_scene(
     entry: &SuiteScene,
     dir: &Path,
 ) -> Result<Vec<SuiteRow>, String> {
-    let scene = Scene::build(load_scene(&entry.load_name())?, LightSelection::Power);
+    let scene = Scene::build(load_scene(&entry.load_name())?, LightSelection::default());
     let (width, height) = entry.size(options.quick, options.width, scene.resolution);
     let camera = camera_for(&scene, &CameraOverrides::default(), width, height);
     let view = View { scene, camera };

@@ -65,7 +65,7 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub sky_in_cache: Option<Switch>,
     /// How next-event estimation picks an emissive triangle.
-    #[arg(long, value_enum, default_value_t = LightSelection::Power)]
+    #[arg(long, value_enum, default_value_t = LightSelection::Receiver)]
     pub light_selection: LightSelection,
     /// Camera position x,y,z [default: the scene's camera, or framed from its bounds].
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]

@@ -1,15 +1,16 @@
 //! `ic` at a primary hit: everything but the indirect diffuse term as a path tracer does
 //! it, and that term from the cache.
 
-use std::f32::consts::FRAC_1_PI;
+use std::f32::consts::{FRAC_1_PI, PI};
 
-use irradiance_cache::glam::Vec3;
+use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
 
 use super::direct::{BsdfStrategy, Nee};
 use super::{Integrator, PathStart, Radiance};
 use crate::material::{Bsdf, Lobes};
 use crate::ray::{Hit, Ray};
+use crate::sampling::{Frame, cosine_hemisphere};
 
 impl Integrator<'_> {
     /// `ic` at a primary hit: emission, direct light (`light_samples` NEE samples), the
@@ -56,20 +57,22 @@ impl Integrator<'_> {
             let diffuse = Bsdf::new(material, hit.uv, normal, wo, Lobes::DIFFUSE);
             let direct_lights = &self.scene.lights_without_sky_dome;
             let mis = BsdfStrategy::PerLobe(Lobes::DIFFUSE);
-            let nee = Nee::new(direct_lights, hit, &diffuse, mis, time);
+            let nee = Nee::new(direct_lights, hit, &diffuse, mis, time).per_receiver();
             out.direct += self.primary_direct(nee, n, rng);
             out.direct += self.diffuse_emission(direct_lights, hit, &diffuse, time, n, rng);
             if bsdf.lobes().glossy {
                 let specular = Bsdf::new(material, hit.uv, normal, wo, Lobes::GLOSSY);
                 let mis = BsdfStrategy::PerLobe(if glossy { Lobes::GLOSSY } else { Lobes::NONE });
-                out.direct += self.direct(Nee::new(lights, hit, &specular, mis, time), n, rng);
+                let nee = Nee::new(lights, hit, &specular, mis, time).per_receiver();
+                out.direct += self.direct(nee, n, rng);
             }
         } else {
             let mis = BsdfStrategy::PerLobe(Lobes {
                 diffuse: true,
                 glossy,
             });
-            out.direct += self.primary_direct(Nee::new(lights, hit, &bsdf, mis, time), n, rng);
+            let nee = Nee::new(lights, hit, &bsdf, mis, time).per_receiver();
+            out.direct += self.primary_direct(nee, n, rng);
             out.direct += self.diffuse_emission(lights, hit, &bsdf, time, n, rng);
         }
         if glossy {
@@ -81,7 +84,7 @@ impl Integrator<'_> {
                 if s.direction.dot(hit.geometric_normal) <= 0.0 {
                     continue;
                 }
-                let start = PathStart::continuation(self.scene, hit, &s, ray.time, 1);
+                let start = PathStart::continuation(self.scene, hit, &s, ray.time, 1, true);
                 sum += self.trace(start, rng).0;
             }
             out += sum.scaled(1.0 / glossy_samples as f32);
@@ -90,5 +93,39 @@ impl Integrator<'_> {
             out.indirect += bsdf.diffuse_albedo() * FRAC_1_PI * e;
         }
         out
+    }
+
+    /// An unbiased estimate of what a record at `hit` would hold, from `paths` cosine-
+    /// weighted hemisphere paths: E ≈ π/n · Σ L, with L traced as [`super::RecordCaster`]
+    /// traces record rays (indirect light only: no emission at the rays' hits, the sky's
+    /// dome only if the records carry it). For where the cache must not insert.
+    pub fn irradiance_by_paths(&self, hit: &Hit, paths: u32, time: f32, rng: &mut Pcg32) -> Vec3 {
+        let frame = Frame::new(hit.shading_normal);
+        let sky = self.scene.lights.sky();
+        let dome = sky
+            .filter(|_| self.sky_in_cache)
+            .map_or(Vec3::ZERO, |s| s.radiance);
+        let mut sum = Vec3::ZERO;
+        for _ in 0..paths {
+            let u = Vec2::new(rng.next_f32(), rng.next_f32());
+            let direction = frame.to_world(cosine_hemisphere(u));
+            if direction.dot(hit.geometric_normal) <= 0.0 {
+                continue;
+            }
+            let start = PathStart {
+                ray: self.scene.offset.spawn(hit, direction, time),
+                depth: 1,
+                throughput: Vec3::ONE,
+                bounce: None,
+                first_emission: false,
+                first_lobes: Lobes::ALL,
+                start_light_samples: 1,
+            };
+            sum += match self.trace(start, rng) {
+                (radiance, Some(_)) => radiance.total(),
+                (_, None) => dome,
+            };
+        }
+        sum * (PI / paths.max(1) as f32)
     }
 }

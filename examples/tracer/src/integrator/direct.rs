@@ -31,6 +31,9 @@ pub(super) struct Nee<'s> {
     pub(super) bsdf: &'s Bsdf,
     pub(super) mis: BsdfStrategy,
     pub(super) time: f32,
+    /// Select lights by their estimated contribution at this receiver
+    /// ([`Lights::at_with`]); off, by the scene-wide weights.
+    pub(super) per_receiver: bool,
 }
 
 impl<'s> Nee<'s> {
@@ -47,6 +50,16 @@ impl<'s> Nee<'s> {
             bsdf,
             mis,
             time,
+            per_receiver: false,
+        }
+    }
+
+    /// The same, selecting lights per receiver: for a vertex with many light samples (a
+    /// primary `ic` hit), where the selection's cost is shared by all of them.
+    pub(super) fn per_receiver(self) -> Self {
+        Self {
+            per_receiver: true,
+            ..self
         }
     }
 }
@@ -60,7 +73,8 @@ impl Integrator<'_> {
             return Vec3::ZERO;
         }
         let weight = bounce.map_or(1.0, |b| {
-            let light_pdf = lights.triangle_pdf(hit.triangle, b.position, hit.position);
+            let receiver = lights.at_with(b.position, b.normal, b.per_receiver);
+            let light_pdf = receiver.triangle_pdf(hit.triangle, hit.position);
             power_heuristic(b.pdf, light_pdf)
         });
         material.emission * weight
@@ -79,7 +93,8 @@ impl Integrator<'_> {
 
     /// Emission reaching `hit` along `samples` directions drawn from the diffuse lobe, MIS-
     /// weighted against light sampling: the BSDF-sampled half of `ic`'s diffuse direct light
-    /// (the rays stop at their first hit; everything further comes from the cache).
+    /// (the rays stop at their first hit; everything further comes from the cache), against
+    /// the per-receiver light selection of its NEE ([`Nee::per_receiver`]).
     pub(super) fn diffuse_emission(
         &self,
         lights: &Lights,
@@ -100,7 +115,7 @@ impl Integrator<'_> {
             if s.direction.dot(hit.geometric_normal) <= 0.0 {
                 continue;
             }
-            let bounce = Some(Bounce::at(hit, &s));
+            let bounce = Some(Bounce::at(hit, &s, true));
             let ray = self.scene.offset.spawn(hit, s.direction, time);
             let emitted = match self.scene.intersect(&ray) {
                 Some(light) => self.emitted(lights, &light, bounce),
@@ -142,12 +157,13 @@ impl Integrator<'_> {
             bsdf,
             mis,
             time,
+            per_receiver,
         } = nee;
         let offset = &self.scene.offset;
         let (mut sum, mut square_sum) = (Vec3::ZERO, 0.0f64);
+        let receiver = lights.at_with(hit.position, bsdf.normal(), per_receiver);
         for i in range {
-            let Some(ls) = lights.sample_with(hit.position, bsdf.normal(), sequence.point(i))
-            else {
+            let Some(ls) = receiver.sample(sequence.point(i)) else {
                 continue;
             };
             let wi = ls.direction;

@@ -103,15 +103,19 @@ struct Bounce {
     /// The vertex it left from and its shading normal.
     position: Vec3,
     normal: Vec3,
+    /// Whether that vertex's light samples were selected per receiver ([`direct::Nee`]).
+    per_receiver: bool,
 }
 
 impl Bounce {
-    /// The BSDF sample `s` drawn at `hit`.
-    fn at(hit: &Hit, s: &BsdfSample) -> Self {
+    /// The BSDF sample `s` drawn at `hit`, whose light samples were selected per receiver
+    /// if `per_receiver`.
+    fn at(hit: &Hit, s: &BsdfSample, per_receiver: bool) -> Self {
         Bounce {
             pdf: s.pdf,
             position: hit.position,
             normal: hit.shading_normal,
+            per_receiver,
         }
     }
 }
@@ -135,13 +139,21 @@ struct PathStart {
 }
 
 impl PathStart {
-    /// A path continuing from `hit` along a BSDF sample `s`, its first hit vertex `depth`.
-    fn continuation(scene: &Scene, hit: &Hit, s: &BsdfSample, time: f32, depth: u32) -> Self {
+    /// A path continuing from `hit` along a BSDF sample `s`, its first hit vertex `depth`;
+    /// `per_receiver`: how the light samples at `hit` were selected ([`direct::Nee`]).
+    fn continuation(
+        scene: &Scene,
+        hit: &Hit,
+        s: &BsdfSample,
+        time: f32,
+        depth: u32,
+        per_receiver: bool,
+    ) -> Self {
         PathStart {
             ray: scene.offset.spawn(hit, s.direction, time),
             depth,
             throughput: s.weight,
-            bounce: Some(Bounce::at(hit, s)),
+            bounce: Some(Bounce::at(hit, s, per_receiver)),
             first_emission: true,
             first_lobes: Lobes::ALL,
             start_light_samples: 1,

@@ -103,7 +103,7 @@ impl Integrator<'_> {
             if !self.roulette(&mut throughput, depth, rng) {
                 break;
             }
-            bounce = Some(Bounce::at(&hit, &s));
+            bounce = Some(Bounce::at(&hit, &s, false));
             ray = self.scene.offset.spawn(&hit, s.direction, ray.time);
         }
         (out, first_hit)

@@ -90,7 +90,7 @@ impl Integrator<'_> {
         let mut radiance = self.direct(nee, light_samples, rng);
         let glossy_sample = glossy.then(|| bsdf.sample(Lobes::GLOSSY, rng)).flatten();
         if let Some(s) = glossy_sample.filter(|s| s.direction.dot(hit.geometric_normal) > 0.0) {
-            let start = PathStart::continuation(self.scene, hit, &s, ray.time, 2);
+            let start = PathStart::continuation(self.scene, hit, &s, ray.time, 2, false);
             radiance += self.trace(start, rng).0.total();
         }
         let albedo = bsdf.diffuse_albedo();

@@ -3,7 +3,7 @@
 
 use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
-use irradiance_cache::{HemisphereSampler, QueryPoint, QueryReuse, StratifiedSampler};
+use irradiance_cache::{HemisphereSampler, QueryError, QueryPoint, QueryReuse, StratifiedSampler};
 use rayon::prelude::*;
 
 use super::renderer::Renderer;
@@ -13,6 +13,10 @@ use super::{IntegratorKind, Progress, RenderOutput, RenderSettings};
 /// edge pixel's samples: their coverage contrast, tens of times the surfaces', rules an
 /// anti-aliased image's error (the Cornell box's emitter outline).
 const LIGHT_OUTLINE_FACTOR: u32 = 4;
+
+/// Paths that estimate the irradiance of an edge pixel's extra sample where no record
+/// covers it ([`Renderer::irradiance_without_insert`]).
+const EXTRA_SAMPLE_PATHS: u32 = 1;
 
 /// What the corner rays of a pixel see ([`Renderer::edge`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,7 +29,7 @@ pub(super) enum Edge {
     Light,
 }
 use crate::integrator::Radiance;
-use crate::ray::Ray;
+use crate::ray::{Hit, Ray};
 
 /// Per-worker state of the image pass (the hemisphere samplers are shared: a
 /// [`irradiance_cache::sampler::SamplerPool`]).
@@ -164,14 +168,17 @@ impl Renderer<'_> {
         let mut sum = Radiance::default();
         for i in 0..spp {
             let ray = self.camera_ray(pixel, i, &mut rng);
-            sum += self.li(worker, samplers, ray, pixel, spp, &mut rng);
+            let inserts = i < base_spp || self.features.reprojection;
+            sum += self.li(worker, samplers, ray, pixel, spp, inserts, &mut rng);
         }
         worker.reuse.clear();
         sum.scaled(1.0 / spp as f32)
     }
 
     /// The radiance along a camera ray through `pixel`, one of its `camera_samples`, by the
-    /// render's integrator.
+    /// render's integrator; `inserts`: whether a cache miss makes a record
+    /// ([`Renderer::irradiance`]).
+    #[allow(clippy::too_many_arguments)]
     fn li<P>(
         &self,
         worker: &mut Worker,
@@ -179,6 +186,7 @@ impl Renderer<'_> {
         ray: Ray,
         pixel: [u32; 2],
         camera_samples: u32,
+        inserts: bool,
         rng: &mut Pcg32,
     ) -> Radiance
     where
@@ -192,10 +200,53 @@ impl Renderer<'_> {
             }
             IntegratorKind::IrradianceCache => {
                 let primary = self.primary(ray, pixel);
-                let e = primary.query.map(|q| self.irradiance(worker, samplers, &q));
+                let e = match (primary.query, primary.hit) {
+                    (Some(q), Some(hit)) if !inserts => {
+                        let time = primary.ray.time;
+                        Some(self.irradiance_without_insert(worker, &q, &hit, time, rng))
+                    }
+                    (Some(q), _) => Some(self.irradiance(worker, samplers, &q)),
+                    (None, _) => None,
+                };
                 self.shade(&primary, e, camera_samples, rng)
             }
         }
+    }
+
+    /// The irradiance at an edge pixel's extra camera sample (beyond `spp`): interpolated
+    /// where records cover it, else estimated by [`EXTRA_SAMPLE_PATHS`] paths
+    /// ([`Integrator::irradiance_by_paths`]) — never a new record. Those samples, up to
+    /// thousands per pixel at the outlines, would otherwise seed records in every gap
+    /// between the first pass's (the image pass's inserts); one path each, averaged over
+    /// the pixel, costs less than a record and keeps the estimate unbiased.
+    ///
+    /// [`Integrator::irradiance_by_paths`]: crate::integrator::Integrator::irradiance_by_paths
+    fn irradiance_without_insert(
+        &self,
+        worker: &mut Worker,
+        query: &QueryPoint,
+        hit: &Hit,
+        time: f32,
+        rng: &mut Pcg32,
+    ) -> Vec3 {
+        let cache = self.cache();
+        let Worker { reuse, errors } = worker;
+        let mut compute = || {
+            let found = cache.lookup(query)?.map(|i| i.irradiance);
+            Ok(found.unwrap_or_else(|| {
+                self.integrator
+                    .irradiance_by_paths(hit, EXTRA_SAMPLE_PATHS, time, rng)
+            }))
+        };
+        let result: Result<Vec3, QueryError> = if self.features.query_reuse {
+            reuse.get_or_compute(query, &mut compute)
+        } else {
+            compute()
+        };
+        result.unwrap_or_else(|_| {
+            *errors += 1;
+            Vec3::ZERO
+        })
     }
 
     /// The cached irradiance at a query (through last-query reuse when enabled).

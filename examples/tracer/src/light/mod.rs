@@ -11,9 +11,17 @@
 //! When both exist, each NEE sample picks the triangles or the sky with probability ½. Every
 //! density is exposed ([`Lights::triangle_pdf`], [`Lights::sky_pdf`]) so that paths which
 //! hit an emitter by BSDF sampling can be weighted by multiple importance sampling.
+//!
+//! With [`LightSelection::Receiver`] (the default) the triangles are grouped into lights
+//! ([`groups`]) and each receiver picks a light by its estimated contribution there, then a
+//! triangle of it by power: [`Lights::at`] holds that choice for one receiver.
+
+pub mod groups;
 
 use irradiance_cache::glam::{Vec2, Vec3};
 use irradiance_cache::sampler::Pcg32;
+
+use groups::{EmitterGroup, GroupSelection, MAX_GROUPS};
 
 use crate::sampling::{
     Frame, cosine_hemisphere, cosine_hemisphere_pdf, luminance, uniform_cone, uniform_cone_pdf,
@@ -26,8 +34,12 @@ pub enum LightSelection {
     /// In proportion to area.
     Area,
     /// In proportion to emitted power, area · luminance(Ke).
-    #[default]
     Power,
+    /// A light (a group of coplanar, connected triangles) by its estimated contribution at
+    /// the receiver, then one of its triangles by power ([`groups`]); by power alone in a
+    /// scene of more than [`MAX_GROUPS`] lights.
+    #[default]
+    Receiver,
 }
 
 /// A sun: a disk of constant radiance seen under a small cone.
@@ -158,6 +170,16 @@ pub struct Lights {
     cdf: Vec<f32>,
     /// Selection probability of each of `triangles`.
     pmf: Vec<f32>,
+    /// The lights the triangles form, when receivers select among them (`triangles` are
+    /// then sorted by group); empty otherwise.
+    groups: Vec<EmitterGroup>,
+    /// The range of `triangles` of each group.
+    group_ranges: Vec<std::ops::Range<u32>>,
+    /// For each of `triangles`: its group, and its probability within the group.
+    group_of: Vec<u32>,
+    in_group_pmf: Vec<f32>,
+    /// Cumulative `in_group_pmf` within each group (its last entry 1).
+    in_group_cdf: Vec<f32>,
     /// For each scene triangle, its index in `triangles` (`u32::MAX` for non-emitters).
     slot: Vec<u32>,
     sky: Option<Sky>,
@@ -174,13 +196,30 @@ impl Lights {
         selection: LightSelection,
     ) -> Self {
         let emitters: Vec<_> = emitters.into_iter().filter(|e| e.area > 0.0).collect();
-        let weights: Vec<f32> = emitters
-            .iter()
-            .map(|e| match selection {
-                LightSelection::Area => e.area,
-                LightSelection::Power => e.area * luminance(e.radiance).max(1e-6),
-            })
-            .collect();
+        let weight = |e: &EmissiveTriangle| match selection {
+            LightSelection::Area => e.area,
+            LightSelection::Power | LightSelection::Receiver => {
+                e.area * luminance(e.radiance).max(1e-6)
+            }
+        };
+        let weights: Vec<f32> = emitters.iter().map(weight).collect();
+        let (mut groups, group_of) = groups::group(&emitters, &weights);
+        if selection != LightSelection::Receiver || groups.len() > MAX_GROUPS {
+            groups.clear();
+        }
+        // Sorted by group (stable: a single group keeps the scene's order).
+        let mut order: Vec<usize> = (0..emitters.len()).collect();
+        if !groups.is_empty() {
+            order.sort_by_key(|&i| group_of[i]);
+        }
+        let emitters: Vec<EmissiveTriangle> = order.iter().map(|&i| emitters[i]).collect();
+        let weights: Vec<f32> = order.iter().map(|&i| weights[i]).collect();
+        let group_of: Vec<u32> = if groups.is_empty() {
+            Vec::new()
+        } else {
+            order.iter().map(|&i| group_of[i]).collect()
+        };
+        let (group_ranges, in_group_pmf, in_group_cdf) = in_group(&groups, &group_of, &weights);
         let total: f32 = weights.iter().sum();
         let mut cdf = Vec::with_capacity(weights.len());
         let pmf: Vec<f32> = weights.iter().map(|w| w / total).collect();
@@ -200,6 +239,11 @@ impl Lights {
             triangles: emitters,
             cdf,
             pmf,
+            groups,
+            group_ranges,
+            group_of,
+            in_group_pmf,
+            in_group_cdf,
             slot,
             sky,
             sky_share,
@@ -253,66 +297,33 @@ impl Lights {
     /// which triangle (or the sun or the dome), and two for the point — so that a sequence
     /// of stratified or low-discrepancy points gives stratified light samples.
     pub fn sample_with(&self, position: Vec3, normal: Vec3, u: [f32; 4]) -> Option<LightSample> {
-        let point_u = Vec2::new(u[2], u[3]);
-        if let Some(sky) = &self.sky
-            && (self.triangles.is_empty() || u[0] < self.sky_share)
-        {
-            let direction = sky.sample(normal, u[1], point_u);
-            let pdf = self.sky_share * sky.pdf(direction, normal);
-            return (pdf > 0.0).then(|| LightSample {
-                direction,
-                point: None,
-                radiance: sky.radiance(direction),
-                pdf,
-            });
+        self.at(position, normal).sample(u)
+    }
+
+    /// The lights as a receiver at `position` with shading normal `normal` selects them:
+    /// build it once for the light samples of one receiver.
+    pub fn at(&self, position: Vec3, normal: Vec3) -> LightsAt<'_> {
+        self.at_with(position, normal, true)
+    }
+
+    /// [`at`](Self::at), selecting by the receiver's estimates only if `per_receiver` (else
+    /// by the scene-wide weights: cheaper for a vertex that takes one light sample).
+    pub fn at_with(&self, position: Vec3, normal: Vec3, per_receiver: bool) -> LightsAt<'_> {
+        let selection = (per_receiver && !self.groups.is_empty())
+            .then(|| GroupSelection::at(&self.groups, position, normal));
+        LightsAt {
+            lights: self,
+            position,
+            normal,
+            selection,
         }
-        if self.triangles.is_empty() {
-            return None;
-        }
-        let index = self
-            .cdf
-            .partition_point(|&c| c <= u[1])
-            .min(self.cdf.len() - 1);
-        let light = &self.triangles[index];
-        let (b0, b1) = uniform_triangle(point_u);
-        let v = &light.vertices;
-        let point = v[0] * b0 + v[1] * b1 + v[2] * (1.0 - b0 - b1);
-        let to = point - position;
-        let distance_squared = to.length_squared();
-        let direction = to / distance_squared.sqrt();
-        let cos_light = -direction.dot(light.normal);
-        if cos_light <= 0.0 || !direction.is_finite() {
-            return None;
-        }
-        let pdf =
-            (1.0 - self.sky_share) * self.pmf[index] / light.area * distance_squared / cos_light;
-        Some(LightSample {
-            direction,
-            point: Some(point),
-            radiance: light.radiance,
-            pdf,
-        })
     }
 
     /// The solid-angle density with which [`sample`](Self::sample) would have produced the
-    /// point `point` on triangle `triangle` (normal `light_normal` of its emitting side) from
-    /// `position`.
-    pub fn triangle_pdf(&self, triangle: u32, position: Vec3, point: Vec3) -> f32 {
-        let index = self
-            .slot
-            .get(triangle as usize)
-            .copied()
-            .unwrap_or(u32::MAX) as usize;
-        let (Some(light), Some(&p)) = (self.triangles.get(index), self.pmf.get(index)) else {
-            return 0.0;
-        };
-        let to = point - position;
-        let distance_squared = to.length_squared();
-        let cos_light = -to.normalize_or_zero().dot(light.normal);
-        if cos_light <= 0.0 {
-            return 0.0;
-        }
-        (1.0 - self.sky_share) * p / light.area * distance_squared / cos_light
+    /// point `point` on triangle `triangle` for a receiver at `position` with shading normal
+    /// `normal`.
+    pub fn triangle_pdf(&self, triangle: u32, position: Vec3, normal: Vec3, point: Vec3) -> f32 {
+        self.at(position, normal).triangle_pdf(triangle, point)
     }
 
     /// The solid-angle density with which [`sample`](Self::sample) would have produced the
@@ -332,4 +343,136 @@ fn sky_share(sky: bool, triangles: bool) -> f32 {
         (true, false) => 1.0,
         (true, true) => 0.5,
     }
+}
+
+/// The lights as one receiver selects them ([`Lights::at`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LightsAt<'a> {
+    lights: &'a Lights,
+    position: Vec3,
+    normal: Vec3,
+    /// The receiver's choice among the groups (`None`: by the scene-wide weights).
+    selection: Option<GroupSelection>,
+}
+
+impl LightsAt<'_> {
+    /// A light sample from four uniform numbers (see [`Lights::sample_with`]).
+    pub fn sample(&self, u: [f32; 4]) -> Option<LightSample> {
+        let lights = self.lights;
+        let point_u = Vec2::new(u[2], u[3]);
+        if let Some(sky) = &lights.sky
+            && (lights.triangles.is_empty() || u[0] < lights.sky_share)
+        {
+            let direction = sky.sample(self.normal, u[1], point_u);
+            let pdf = lights.sky_share * sky.pdf(direction, self.normal);
+            return (pdf > 0.0).then(|| LightSample {
+                direction,
+                point: None,
+                radiance: sky.radiance(direction),
+                pdf,
+            });
+        }
+        if lights.triangles.is_empty() {
+            return None;
+        }
+        let index = match &self.selection {
+            None => lights
+                .cdf
+                .partition_point(|&c| c <= u[1])
+                .min(lights.cdf.len() - 1),
+            Some(selection) => {
+                let (group, v) = selection.sample(u[1])?;
+                let range = lights.group_ranges[group].clone();
+                let cdf = &lights.in_group_cdf[range.start as usize..range.end as usize];
+                range.start as usize + cdf.partition_point(|&c| c <= v).min(cdf.len() - 1)
+            }
+        };
+        let light = &lights.triangles[index];
+        let (b0, b1) = uniform_triangle(point_u);
+        let v = &light.vertices;
+        let point = v[0] * b0 + v[1] * b1 + v[2] * (1.0 - b0 - b1);
+        let to = point - self.position;
+        let distance_squared = to.length_squared();
+        let direction = to / distance_squared.sqrt();
+        let cos_light = -direction.dot(light.normal);
+        if cos_light <= 0.0 || !direction.is_finite() {
+            return None;
+        }
+        let pdf = self.selection_pmf(index) / light.area * distance_squared / cos_light;
+        Some(LightSample {
+            direction,
+            point: Some(point),
+            radiance: light.radiance,
+            pdf,
+        })
+    }
+
+    /// The solid-angle density of [`sample`](Self::sample) at the point `point` of triangle
+    /// `triangle` (a scene triangle index; 0 for one that does not emit).
+    pub fn triangle_pdf(&self, triangle: u32, point: Vec3) -> f32 {
+        let lights = self.lights;
+        let index = lights
+            .slot
+            .get(triangle as usize)
+            .copied()
+            .unwrap_or(u32::MAX) as usize;
+        let Some(light) = lights.triangles.get(index) else {
+            return 0.0;
+        };
+        let to = point - self.position;
+        let distance_squared = to.length_squared();
+        let cos_light = -to.normalize_or_zero().dot(light.normal);
+        if cos_light <= 0.0 {
+            return 0.0;
+        }
+        self.selection_pmf(index) / light.area * distance_squared / cos_light
+    }
+
+    /// The probability that a light sample picks emitter `index` (the sky's share included).
+    fn selection_pmf(&self, index: usize) -> f32 {
+        let lights = self.lights;
+        let p = match &self.selection {
+            None => lights.pmf[index],
+            Some(selection) => {
+                selection.pmf(lights.group_of[index] as usize) * lights.in_group_pmf[index]
+            }
+        };
+        (1.0 - lights.sky_share) * p
+    }
+}
+
+/// Each group's range of (group-sorted) triangles, and each triangle's probability and
+/// cumulative probability within its group; all empty without groups.
+fn in_group(
+    groups: &[EmitterGroup],
+    group_of: &[u32],
+    weights: &[f32],
+) -> (Vec<std::ops::Range<u32>>, Vec<f32>, Vec<f32>) {
+    if groups.is_empty() {
+        return (Vec::new(), Vec::new(), Vec::new());
+    }
+    let mut ranges = vec![0..0; groups.len()];
+    let (mut pmf, mut cdf) = (Vec::with_capacity(weights.len()), Vec::new());
+    let mut start = 0;
+    while start < group_of.len() {
+        let g = group_of[start] as usize;
+        let end = start
+            + group_of[start..]
+                .iter()
+                .take_while(|&&x| x as usize == g)
+                .count();
+        let total: f32 = weights[start..end].iter().sum();
+        let mut running = 0.0;
+        for w in &weights[start..end] {
+            pmf.push(w / total);
+            running += w / total;
+            cdf.push(running);
+        }
+        if let Some(last) = cdf.last_mut() {
+            *last = 1.0;
+        }
+        ranges[g] = start as u32..end as u32;
+        start = end;
+    }
+    (ranges, pmf, cdf)
 }
