@@ -71,7 +71,7 @@ fn every_ray_leaves_the_surface_and_uses_a_fresh_seed() {
     assert_eq!(rays.len(), 8 * 24);
     assert!(
         rays.iter()
-            .all(|r| r.direction.dot(point.normal) > 0.0 && r.diffuse_only)
+            .all(|r| r.direction.dot(point.normal) > 0.0 && !r.diffuse_only)
     );
     let mut seeds: Vec<u64> = rays.iter().map(|r| r.seed).collect();
     seeds.sort_unstable();

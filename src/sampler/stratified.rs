@@ -180,7 +180,9 @@ pub struct StratifiedParams {
     pub seed: u64,
     /// Ask the renderer to shade indirect hits diffusely ([`SampleRay::diffuse_only`]): a
     /// request the caster may honour (smoother records, but the specular and glossy
-    /// indirect light is lost) or ignore (unbiased against your path tracer). Default on.
+    /// indirect light is lost) or ignore (unbiased against your path tracer). Default off:
+    /// out of the box the records estimate what a path tracer does; the class's shortcut
+    /// is an opt-in.
     pub diffuse_only: bool,
     /// The path depth of the records' points, handed to every ray as [`SampleRay::depth`]:
     /// 1 (the default) for records at camera hits. Records are shared by every query, so
@@ -238,7 +240,7 @@ impl Default for StratifiedParams {
             polar_cells: 16,
             azimuthal_cells: 50,
             seed: 0,
-            diffuse_only: true,
+            diffuse_only: false,
             path_depth: 1,
             grazing_angle: 10.0_f32.to_radians(),
             hessian: false,
