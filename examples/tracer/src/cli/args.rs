@@ -194,6 +194,20 @@ pub struct Args {
     /// Use the --cache-in records as they are: no first pass, nothing inserted.
     #[arg(long)]
     pub cache_readonly: bool,
+    /// Render farm: only the first pass over this rectangle, X0,Y0,X1,Y1 in pixels (X1, Y1
+    /// exclusive), grown by --region-margin; no image; the cache is saved with --cache-out.
+    /// Merge the regions' files with `render merge`, then render the whole image from the
+    /// result (docs/farm.md).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", conflicts_with = "tile")]
+    pub region: Option<String>,
+    /// As --region, tile I of N: a grid of ⌈√N⌉ columns, tiles numbered row by row from 0.
+    #[arg(long, value_name = "I/N")]
+    pub tile: Option<String>,
+    /// Pixels the first pass of --region/--tile reaches beyond its rectangle, so that the
+    /// records near the border serve the neighbours [default: ⌈a·Rmax⌉ with pixel limits,
+    /// 10].
+    #[arg(long)]
+    pub region_margin: Option<u32>,
 }
 
 impl Args {

@@ -7,12 +7,14 @@ use clap::Parser;
 use irradiance_cache::{IrradianceCache, persist};
 
 use super::Args;
+use super::farm::{merge_main, requested_region, run_region};
 use super::output::write_outputs;
 use super::scene::{DefaultSize, camera_for, image_size, load_scene};
 use super::settings::render_settings;
 use super::summary::{camera_line, scene_line, summarize};
 use crate::render::{
-    IntegratorKind, ProgressBars, RenderSettings, build_cache, cache_fingerprint, render_with_cache,
+    IntegratorKind, ProgressBars, RegionError, RenderSettings, build_cache, cache_fingerprint,
+    render_with_cache,
 };
 use crate::scene::Scene;
 use crate::scene::obj::export_obj;
@@ -20,6 +22,10 @@ use crate::scene::obj::export_obj;
 /// The `render` example's `main`: parses the command line, runs it, and reports an error on
 /// stderr.
 pub fn main() -> ExitCode {
+    let mut words = std::env::args_os().skip(1).peekable();
+    if words.peek().is_some_and(|w| w == "merge") {
+        return merge_main(words.skip(1));
+    }
     match run(&Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -83,6 +89,22 @@ pub fn run(args: &Args) -> Result<(), String> {
     } else {
         None
     };
+    if let Some(region) = requested_region(args, width, height)? {
+        let cache = cache.ok_or_else(|| RegionError::NotCached.to_string())?;
+        let lines = run_region(
+            args,
+            &scene,
+            &camera,
+            &settings,
+            (region, cache),
+            fingerprint,
+        )?;
+        print!("{lines}");
+        report.push_str(&lines);
+        std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+        return std::fs::write(args.out.join("stats.txt"), &report)
+            .map_err(|e| format!("{}: {e}", args.out.display()));
+    }
     let progress = ProgressBars::default();
     let (output, cache) = render_with_cache(&scene, &camera, &settings, &progress, cache);
     if let (Some(path), Some(cache)) = (&args.cache_out, &cache) {

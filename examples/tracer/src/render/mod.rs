@@ -37,6 +37,7 @@ mod cache;
 mod output;
 mod passes;
 mod progress;
+mod region;
 mod renderer;
 mod settings;
 mod tiles;
@@ -50,6 +51,7 @@ use renderer::Renderer;
 pub use cache::{build_cache, cache_fingerprint};
 pub use output::{Features, RenderOutput, Timings};
 pub use progress::ProgressBars;
+pub use region::{Region, RegionError, RegionOutput, default_margin, render_region};
 pub use settings::{
     CacheSettings, IntegratorKind, RenderSettings, SECOND_PASS_MULTIPLIER, SKY_MIN_PIXELS,
     SecondPass, SecondarySettings,

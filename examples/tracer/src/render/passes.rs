@@ -81,6 +81,17 @@ impl Renderer<'_> {
     ///
     /// [`CacheSettings::first_pass_edge_queries`]: super::CacheSettings::first_pass_edge_queries
     pub(super) fn first_pass(&self, output: &mut RenderOutput, progress: &dyn Progress) {
+        self.first_pass_within(output, progress, &|_| true);
+    }
+
+    /// [`first_pass`](Self::first_pass) over the pixels `keep` accepts, in the whole image's
+    /// order (a region of a render farm, `region.rs`).
+    pub(super) fn first_pass_within(
+        &self,
+        output: &mut RenderOutput,
+        progress: &dyn Progress,
+        keep: &(dyn Fn([u32; 2]) -> bool + Sync),
+    ) {
         const CENTRE: [f32; 2] = [0.5, 0.5];
         const QUARTERS: [[f32; 2]; 4] = [[0.25, 0.25], [0.75, 0.75], [0.75, 0.25], [0.25, 0.75]];
         let (w, h) = (self.camera.width, self.camera.height);
@@ -90,6 +101,7 @@ impl Renderer<'_> {
             h,
             self.settings.seed,
         );
+        let order: Vec<[u32; 2]> = order.into_iter().filter(|&p| keep(p)).collect();
         progress.begin("first pass", order.len() as u64);
         self.first_pass_sweep(&order, CENTRE, output, &mut |n| progress.advance(n));
         progress.end();
