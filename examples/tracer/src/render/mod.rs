@@ -34,6 +34,7 @@
 //! [`QueryReuse`]: irradiance_cache::QueryReuse
 
 mod cache;
+mod frames;
 mod output;
 mod passes;
 mod progress;
@@ -49,6 +50,9 @@ use crate::scene::Scene;
 use renderer::Renderer;
 
 pub use cache::{build_cache, cache_fingerprint};
+pub use frames::{
+    CameraPath, Frame, FrameCache, FramesError, Prepass, read_camera_path, render_frames,
+};
 pub use output::{Features, RenderOutput, Timings};
 pub use progress::ProgressBars;
 pub use region::{Region, RegionError, RegionOutput, default_margin, render_region};
