@@ -99,7 +99,7 @@ fn run_ic(scene: &Scene, path: &CameraPath, o: &Options, mode: FrameCache) -> Ru
         path,
         (o.size, o.size),
         &ic_settings(o),
-        mode,
+        (mode, None),
         &mut |k, frame| {
             frame_time += frame.time;
             run.added.push(frame.records_added);
@@ -137,7 +137,11 @@ fn run_path(scene: &Scene, path: &CameraPath, o: &Options, spp: u32) -> Run {
     };
     let start = Instant::now();
     for (k, pose) in path.poses.iter().enumerate() {
-        let out = render(scene, &Camera::new(*pose, o.size, o.size), &path_settings(spp, k as u64));
+        let out = render(
+            scene,
+            &Camera::new(*pose, o.size, o.size),
+            &path_settings(spp, k as u64),
+        );
         if is_reference_frame(o, k, last) {
             run.full.push((k, out.image));
         }
@@ -181,7 +185,10 @@ fn report(run: &Run, references: &[(usize, Image)], frames: usize) {
 
 fn main() {
     let o = Options::parse();
-    let scene = Scene::build(cornell().expect("cornell-box.obj loads"), LightSelection::Power);
+    let scene = Scene::build(
+        cornell().expect("cornell-box.obj loads"),
+        LightSelection::Power,
+    );
     let path = CameraPath::flythrough(CORNELL_CAMERA, o.frames, o.hold);
     let frames = path.poses.len();
     println!(
@@ -198,7 +205,10 @@ fn main() {
         .filter(|&k| is_reference_frame(&o, k, last))
         .map(|k| {
             let camera = Camera::new(path.poses[k], o.size, o.size);
-            (k, render(&scene, &camera, &path_settings(o.ref_spp, 1_000 + k as u64)).image)
+            (
+                k,
+                render(&scene, &camera, &path_settings(o.ref_spp, 1_000 + k as u64)).image,
+            )
         })
         .collect();
 
@@ -207,7 +217,10 @@ fn main() {
         FrameCache::Incremental,
         FrameCache::PrepassEvery(o.every),
     ];
-    let runs: Vec<Run> = modes.iter().map(|&m| run_ic(&scene, &path, &o, m)).collect();
+    let runs: Vec<Run> = modes
+        .iter()
+        .map(|&m| run_ic(&scene, &path, &o, m))
+        .collect();
     // Path tracing at the incremental frames' time: spp scaled from a 16-spp calibration.
     let calibration = Instant::now();
     let camera = Camera::new(path.poses[0], o.size, o.size);

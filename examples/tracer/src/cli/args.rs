@@ -9,7 +9,8 @@ use irradiance_cache::glam::Vec3;
 
 use super::scene::{CameraOverrides, parse_vec3};
 use super::values::{
-    DistanceArg, ErrorControlArg, FirstPassArg, GradientsArg, SpacingArg, Switch, WeightArg,
+    DistanceArg, ErrorControlArg, FirstPassArg, FrameCacheArg, GradientsArg, SpacingArg, Switch,
+    WeightArg,
 };
 use crate::light::LightSelection;
 use crate::render::{IntegratorKind, SecondPass};
@@ -208,6 +209,23 @@ pub struct Args {
     /// 10].
     #[arg(long)]
     pub region_margin: Option<u32>,
+    /// Animation: one frame per line of this file, `ex ey ez tx ty tz` (eye, target; up and
+    /// fov as for one image); frames go to `--out` as frame-NNNN.exr/.png and
+    /// indirect-NNNN.exr.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["flythrough", "region", "tile"])]
+    pub camera_path: Option<PathBuf>,
+    /// Animation: a fly-through of N frames from the scene's camera (the eye moves 40 % of
+    /// the way to the target while the view swings sideways and back).
+    #[arg(long, value_name = "N", conflicts_with_all = ["region", "tile"])]
+    pub flythrough: Option<u32>,
+    /// How the frames of an animation share the cache: incremental (frame k starts from
+    /// frame k − 1's cache, and from --cache-in for the first), independent, or prepass (a
+    /// first pass every --prepass-every frames, merged, then every frame read-only).
+    #[arg(long, value_enum, default_value_t = FrameCacheArg::Incremental)]
+    pub frame_cache: FrameCacheArg,
+    /// The stride n of --frame-cache prepass.
+    #[arg(long, default_value_t = 5)]
+    pub prepass_every: u32,
 }
 
 impl Args {

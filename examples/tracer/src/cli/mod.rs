@@ -8,10 +8,12 @@
 //! * [`settings`]: the render settings asked for ([`render_settings`]);
 //! * [`summary`]: the printed summary of a render; [`output`]: the images written;
 //! * [`farm`]: a render farm's region (`--region`, `--tile`) and `render merge`;
+//! * [`frames`]: animations (`--camera-path`, `--flythrough`, `--frame-cache`);
 //! * [`run`](mod@run): the example from its command line to its files ([`main`]).
 
 pub mod args;
 pub mod farm;
+pub mod frames;
 pub mod output;
 pub mod run;
 pub mod scene;

@@ -8,6 +8,7 @@ use irradiance_cache::{IrradianceCache, persist};
 
 use super::Args;
 use super::farm::{merge_main, requested_region, run_region};
+use super::frames::{requested_path, run_frames};
 use super::output::write_outputs;
 use super::scene::{DefaultSize, camera_for, image_size, load_scene};
 use super::settings::render_settings;
@@ -100,10 +101,12 @@ pub fn run(args: &Args) -> Result<(), String> {
             fingerprint,
         )?;
         print!("{lines}");
-        report.push_str(&lines);
-        std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-        return std::fs::write(args.out.join("stats.txt"), &report)
-            .map_err(|e| format!("{}: {e}", args.out.display()));
+        return write_stats(args, &(report + &lines));
+    }
+    if let Some(path) = requested_path(args, camera.pose)? {
+        let size = (width, height);
+        let lines = run_frames(args, &scene, &settings, size, (path, cache), fingerprint)?;
+        return write_stats(args, &(report + &lines));
     }
     let progress = ProgressBars::default();
     let (output, cache) = render_with_cache(&scene, &camera, &settings, &progress, cache);
@@ -122,9 +125,14 @@ pub fn run(args: &Args) -> Result<(), String> {
     print!("{summary}");
     report.push_str(&summary);
     write_outputs(args, &camera, &output, &mut report)?;
-    std::fs::write(args.out.join("stats.txt"), &report)
-        .map_err(|e| format!("{}: {e}", args.out.display()))?;
-    Ok(())
+    write_stats(args, &report)
+}
+
+/// Writes `report` to `--out`/stats.txt.
+fn write_stats(args: &Args, report: &str) -> Result<(), String> {
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    std::fs::write(args.out.join("stats.txt"), report)
+        .map_err(|e| format!("{}: {e}", args.out.display()))
 }
 
 /// The cache the render starts from: empty, or `--cache-in`'s records (a missing file starts

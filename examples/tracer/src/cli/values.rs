@@ -123,3 +123,15 @@ impl From<FirstPassArg> for PixelOrder {
         }
     }
 }
+
+/// How the frames of an animation share the cache
+/// ([`FrameCache`](crate::render::FrameCache), with `--prepass-every`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FrameCacheArg {
+    /// Every frame from an empty cache.
+    Independent,
+    /// Frame k starts from frame k − 1's cache.
+    Incremental,
+    /// A first pass every n-th frame, merged; every frame read-only from the result.
+    Prepass,
+}

@@ -15,11 +15,11 @@ use irradiance_cache::IrradianceCache;
 use irradiance_cache::glam::Vec3;
 use irradiance_cache::persist::{self, CacheFile, Fingerprint, PersistError};
 
+use super::{Region, RegionError};
 use super::{
     RenderOutput, RenderSettings, Silent, build_cache, cache_fingerprint, render_region,
     render_with_cache,
 };
-use super::{Region, RegionError};
 use crate::camera::{Camera, CameraPose};
 use crate::scene::Scene;
 
@@ -160,8 +160,8 @@ pub struct Prepass {
 
 /// Renders `path` at `width` × `height`, frame k with seed `settings.seed + k`, sharing the
 /// cache as `mode` says; `each` sees every frame as it is done (to write it), then the frames
-/// are dropped. Returns each frame's record count and time (images dropped), the prepasses,
-/// and the last cache.
+/// are dropped. `start` is the cache the first incremental frame starts from (e.g. loaded
+/// from a file; ignored by the other modes). Returns the prepasses and the last cache.
 ///
 /// # Errors
 /// [`FramesError::ZeroStride`]; the prepasses' [`FramesError::Region`] (the `path`
@@ -171,7 +171,7 @@ pub fn render_frames(
     path: &CameraPath,
     (width, height): (u32, u32),
     settings: &RenderSettings,
-    mode: FrameCache,
+    (mode, start): (FrameCache, Option<IrradianceCache>),
     each: &mut dyn FnMut(usize, &Frame),
 ) -> Result<(Prepass, Option<IrradianceCache>), FramesError> {
     let frame_settings = |k: usize| RenderSettings {
@@ -190,7 +190,8 @@ pub fn render_frames(
             };
             (prepass, Some(merged))
         }
-        _ => (Prepass::default(), None),
+        FrameCache::Incremental => (Prepass::default(), start),
+        FrameCache::Independent => (Prepass::default(), None),
     };
     for k in 0..path.poses.len() {
         let mut s = frame_settings(k);
