@@ -9,16 +9,20 @@
 //!
 //! Prints the total time of each mode, the records added per frame, the error against a
 //! path-traced reference on every `--ref-every`-th frame (relative RMSE of the whole image,
-//! the reference's own noise not subtracted), and the flicker: the mean relative RMSE
-//! between consecutive indirect images on the static segment (the last `--hold` frames,
-//! where the camera does not move, so any change is noise that moves from frame to frame).
+//! the reference's own noise not subtracted), and two flicker figures: the mean relative
+//! RMSE between consecutive indirect images on the static segment (the last `--hold`
+//! frames and the one before, where the camera does not move, so any change is noise that
+//! moves from frame to frame), and the same between consecutive moving frames after
+//! reprojecting the previous one ([`reprojected_flicker`]).
 
 use std::time::{Duration, Instant};
 
 use clap::Parser;
+use irradiance_cache::glam::Vec2;
 use irradiance_cache_tracer::camera::Camera;
 use irradiance_cache_tracer::image::Image;
 use irradiance_cache_tracer::light::LightSelection;
+use irradiance_cache_tracer::ray::Ray;
 use irradiance_cache_tracer::render::{
     CameraPath, FrameCache, IntegratorKind, RenderSettings, render, render_frames,
 };
@@ -57,6 +61,8 @@ struct Options {
 /// (the reference frames' full images and the static segment's indirect images).
 struct Run {
     name: String,
+    /// The first frame of the static segment.
+    hold_from: usize,
     time: Duration,
     added: Vec<usize>,
     full: Vec<(usize, Image)>,
@@ -84,9 +90,10 @@ fn is_reference_frame(o: &Options, k: usize, last: usize) -> bool {
 }
 
 fn run_ic(scene: &Scene, path: &CameraPath, o: &Options, mode: FrameCache) -> Run {
-    let (last, hold_from) = (path.poses.len() - 1, o.frames as usize);
+    let last = path.poses.len() - 1;
     let mut run = Run {
         name: format!("{mode:?}"),
+        hold_from: o.frames as usize,
         time: Duration::ZERO,
         added: Vec::new(),
         full: Vec::new(),
@@ -106,9 +113,7 @@ fn run_ic(scene: &Scene, path: &CameraPath, o: &Options, mode: FrameCache) -> Ru
             if is_reference_frame(o, k, last) {
                 run.full.push((k, frame.output.image.clone()));
             }
-            if k + 1 >= hold_from {
-                run.indirect.push(frame.output.indirect.clone());
-            }
+            run.indirect.push(frame.output.indirect.clone());
         },
     )
     .expect("the frames render");
@@ -127,9 +132,10 @@ fn run_ic(scene: &Scene, path: &CameraPath, o: &Options, mode: FrameCache) -> Ru
 
 /// Path tracing at `spp`, every frame with its own seed.
 fn run_path(scene: &Scene, path: &CameraPath, o: &Options, spp: u32) -> Run {
-    let (last, hold_from) = (path.poses.len() - 1, o.frames as usize);
+    let last = path.poses.len() - 1;
     let mut run = Run {
         name: format!("path {spp} spp"),
+        hold_from: o.frames as usize,
         time: Duration::ZERO,
         added: Vec::new(),
         full: Vec::new(),
@@ -145,9 +151,7 @@ fn run_path(scene: &Scene, path: &CameraPath, o: &Options, spp: u32) -> Run {
         if is_reference_frame(o, k, last) {
             run.full.push((k, out.image));
         }
-        if k + 1 >= hold_from {
-            run.indirect.push(out.indirect);
-        }
+        run.indirect.push(out.indirect);
     }
     run.time = start.elapsed();
     run
@@ -162,7 +166,64 @@ fn flicker(images: &[Image]) -> f64 {
     pairs.iter().sum::<f64>() / pairs.len().max(1) as f64
 }
 
-fn report(run: &Run, references: &[(usize, Image)], frames: usize) {
+/// The mean relative RMSE between frame k's indirect image and frame k − 1's reprojected
+/// onto it, over the moving frames: each pixel centre's primary hit is projected into the
+/// previous frame and compared with the nearest pixel there, if the previous camera sees the
+/// same point (the indirect light of a diffuse scene does not depend on the view, so what
+/// differs is error that moved). Nearest-pixel resampling adds the same small term to every
+/// mode.
+fn reprojected_flicker(scene: &Scene, path: &CameraPath, o: &Options, indirect: &[Image]) -> f64 {
+    let cameras: Vec<Camera> = path
+        .poses
+        .iter()
+        .map(|p| Camera::new(*p, o.size, o.size))
+        .collect();
+    let moving = (o.frames as usize).min(indirect.len());
+    let figures: Vec<f64> = (1..moving)
+        .map(|k| {
+            let (now, before) = (&cameras[k], &cameras[k - 1]);
+            let (mut squares, mut sum, mut n) = (0.0, 0.0, 0usize);
+            for y in 0..o.size {
+                for x in 0..o.size {
+                    let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                    let ray = Ray::new(now.pose.eye, now.direction(centre), 0.0);
+                    let Some(hit) = scene.intersect(&ray) else {
+                        continue;
+                    };
+                    let Some(q) = before.project(hit.position) else {
+                        continue;
+                    };
+                    let (px, py) = (q.x.floor(), q.y.floor());
+                    if px < 0.0 || py < 0.0 || px >= o.size as f32 || py >= o.size as f32 {
+                        continue;
+                    }
+                    let to = hit.position - before.pose.eye;
+                    let back = Ray::new(before.pose.eye, to.normalize(), 0.0);
+                    let seen = scene
+                        .intersect(&back)
+                        .is_some_and(|h| (h.t - to.length()).abs() <= 1e-3 * to.length());
+                    if !seen {
+                        continue;
+                    }
+                    let a = indirect[k].get(x, y);
+                    let b = indirect[k - 1].get(px as u32, py as u32);
+                    squares += f64::from((a - b).length_squared()) / 3.0;
+                    sum += f64::from(b.element_sum()) / 3.0;
+                    n += 1;
+                }
+            }
+            let n = n.max(1) as f64;
+            (squares / n).sqrt() / (sum / n).max(1e-12)
+        })
+        .collect();
+    figures.iter().sum::<f64>() / figures.len().max(1) as f64
+}
+
+fn hold_from(run: &Run) -> usize {
+    run.hold_from.saturating_sub(1).min(run.indirect.len())
+}
+
+fn report(run: &Run, references: &[(usize, Image)], frames: usize, moving_flicker: f64) {
     let errors: Vec<f64> = run
         .full
         .iter()
@@ -174,12 +235,14 @@ fn report(run: &Run, references: &[(usize, Image)], frames: usize) {
         .collect();
     let error = errors.iter().sum::<f64>() / errors.len().max(1) as f64;
     println!(
-        "{:<18} total {:>7.2} s ({:>6.3} s/frame), error {:>6.2} %, flicker {:>6.3} %",
+        "{:<18} total {:>7.2} s ({:>6.3} s/frame), error {:>6.2} %, flicker: static {:>6.3} %, \
+         moving (reprojected) {:>6.2} %",
         run.name,
         run.time.as_secs_f64(),
         run.time.as_secs_f64() / frames as f64,
         100.0 * error,
-        100.0 * flicker(&run.indirect)
+        100.0 * flicker(&run.indirect[hold_from(run)..]),
+        100.0 * moving_flicker
     );
 }
 
@@ -236,7 +299,8 @@ fn main() {
         references.iter().map(|(k, _)| *k).collect::<Vec<_>>()
     );
     for run in runs.iter().chain([&path_run]) {
-        report(run, &references, frames);
+        let moving = reprojected_flicker(&scene, &path, &o, &run.indirect);
+        report(run, &references, frames, moving);
     }
     for run in &runs {
         println!("{} records added per frame: {:?}", run.name, run.added);
