@@ -10,6 +10,12 @@
 //! cargo run --release --example render -- --scene atrium --export-obj atrium.obj
 //! cargo run --release --example render -- --scene veach-ajar --width 320   # 320×180
 //! cargo run --release --example render -- --scene my-scene.xml             # Mitsuba 0.5 XML
+//! # A render farm's regions, merged, then the whole image (docs/farm.md, docs/farm/):
+//! cargo run --release --example render -- --tile 0/4 --cache-out tile-0.irc  # … 1/4 … 3/4
+//! cargo run --release --example render -- merge --out merged.irc tile-0.irc tile-1.irc …
+//! cargo run --release --example render -- --cache-in merged.irc --cache-readonly
+//! # A fly-through sharing one cache between frames (or --camera-path FILE):
+//! cargo run --release --example render -- --flythrough 30 --frame-cache incremental
 //! ```
 //!
 //! Writes `render.exr`/`.png` (final image), `indirect.exr`/`.png` (indirect light only)

@@ -10,6 +10,8 @@
 # whole image from the result. WORKDIR must be on a file system every node sees; RENDER is
 # the render command (a binary built once: `cargo build --release -p irradiance-cache-tracer
 # --bin render` gives target/release/render). Every step needs the same render options.
+# Another grid (--array=0-8) needs TILES=9 in the final job's --export (the array tasks read
+# SLURM_ARRAY_TASK_COUNT).
 #SBATCH --job-name=ic-regions
 #SBATCH --cpus-per-task=4
 #SBATCH --time=01:00:00

@@ -56,6 +56,8 @@ fn region_file(scene: &Scene, i: u32) -> Vec<u8> {
     bytes
 }
 
+/// The regions' margin: the default, or `MARGIN` from the environment (docs/farm.md's table
+/// of margins was measured with it).
 fn margin(s: &RenderSettings) -> u32 {
     std::env::var("MARGIN")
         .ok()
