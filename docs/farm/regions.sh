@@ -6,7 +6,7 @@
 #   RENDER=target/release/render JOBS=8 TILES=9 docs/farm/regions.sh out-farm --scene atrium
 #
 # Environment: RENDER, the render command (default: `cargo run --release --quiet --example
-# render --`); TILES, the regions (a full grid: 4, 6, 9, ...; default 4); JOBS, processes
+# render --`); TILES, the regions (any number; default 4); JOBS, processes
 # at once (default: TILES); FINAL, `readonly` (default: the merged cache as it is) or `fill`
 # (a first pass over the whole image adds what the regions missed).
 # The render options must be the same for every step: they shape the records, and a cache

@@ -225,13 +225,20 @@ fn bad_regions_are_typed_errors() {
         outside.check(64, 64),
         Err(RegionError::OutsideImage { .. })
     ));
-    // The four tiles of a 2 × 2 grid cover the image once.
-    let tiles: Vec<Region> = (0..4)
-        .map(|i| Region::tile(&format!("{i}/4"), 63, 50).expect("a tile"))
-        .collect();
-    for y in 0..50 {
-        for x in 0..63 {
-            assert_eq!(tiles.iter().filter(|t| t.contains([x, y])).count(), 1);
+    // The n tiles of a grid cover the image once, for full grids and others.
+    for n in [1, 3, 4, 5, 7] {
+        let tiles: Vec<Region> = (0..n)
+            .map(|i| Region::tile(&format!("{i}/{n}"), 63, 50).expect("a tile"))
+            .collect();
+        assert!(tiles.iter().all(|t| t.check(63, 50).is_ok()), "{tiles:?}");
+        for y in 0..50 {
+            for x in 0..63 {
+                assert_eq!(
+                    tiles.iter().filter(|t| t.contains([x, y])).count(),
+                    1,
+                    "n = {n}"
+                );
+            }
         }
     }
     let mut path = settings(0);

@@ -201,7 +201,8 @@ pub struct Args {
     /// result (docs/farm.md).
     #[arg(long, value_name = "X0,Y0,X1,Y1", conflicts_with = "tile")]
     pub region: Option<String>,
-    /// As --region, tile I of N: a grid of ⌈√N⌉ columns, tiles numbered row by row from 0.
+    /// As --region, tile I of N: rows of ⌈√N⌉ tiles numbered row by row from 0, the last
+    /// row holding the rest.
     #[arg(long, value_name = "I/N")]
     pub tile: Option<String>,
     /// Pixels the first pass of --region/--tile reaches beyond its rectangle, so that the

@@ -97,10 +97,9 @@ impl Region {
         }
     }
 
-    /// Tile `i` of `n` (`--tile i/n`): the image cut into a grid of ⌈√n⌉ columns and
-    /// ⌈n / columns⌉ rows, tiles numbered row by row; the last row's tiles are as wide as the
-    /// others, so with n not a product of the grid the last row is partly empty (and its
-    /// remaining width belongs to no tile: use a full grid, n = 4, 6, 9, …).
+    /// Tile `i` of `n` (`--tile i/n`): the image cut into ⌈n / ⌈√n⌉⌉ rows of ⌈√n⌉ tiles,
+    /// numbered row by row; the last row holds the remaining tiles, as wide as it takes to
+    /// fill the row, so the n tiles cover every pixel once for any n.
     ///
     /// # Errors
     /// [`RegionError::Tile`] for bad syntax or `i ≥ n`.
@@ -115,12 +114,17 @@ impl Region {
         let columns = (n as f64).sqrt().ceil() as u32;
         let rows = n.div_ceil(columns);
         let (cx, cy) = (i % columns, i / columns);
+        let in_row = if cy + 1 == rows {
+            n - columns * (rows - 1)
+        } else {
+            columns
+        };
         let edge = |c: u32, cells: u32, size: u32| {
             (u64::from(c) * u64::from(size) / u64::from(cells)) as u32
         };
         Ok(Self {
-            x0: edge(cx, columns, width),
-            x1: edge(cx + 1, columns, width),
+            x0: edge(cx, in_row, width),
+            x1: edge(cx + 1, in_row, width),
             y0: edge(cy, rows, height),
             y1: edge(cy + 1, rows, height),
         })
