@@ -7,12 +7,15 @@ use clap::Parser;
 use irradiance_cache::{IrradianceCache, persist};
 
 use super::Args;
+use super::farm::{merge_main, requested_region, run_region};
+use super::frames::{requested_path, run_frames};
 use super::output::write_outputs;
 use super::scene::{DefaultSize, camera_for, image_size, load_scene};
 use super::settings::render_settings;
 use super::summary::{camera_line, scene_line, summarize};
 use crate::render::{
-    IntegratorKind, ProgressBars, RenderSettings, build_cache, cache_fingerprint, render_with_cache,
+    IntegratorKind, ProgressBars, RegionError, RenderSettings, build_cache, cache_fingerprint,
+    render_with_cache,
 };
 use crate::scene::Scene;
 use crate::scene::obj::export_obj;
@@ -20,6 +23,10 @@ use crate::scene::obj::export_obj;
 /// The `render` example's `main`: parses the command line, runs it, and reports an error on
 /// stderr.
 pub fn main() -> ExitCode {
+    let mut words = std::env::args_os().skip(1).peekable();
+    if words.peek().is_some_and(|w| w == "merge") {
+        return merge_main(words.skip(1));
+    }
     match run(&Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -83,6 +90,24 @@ pub fn run(args: &Args) -> Result<(), String> {
     } else {
         None
     };
+    if let Some(region) = requested_region(args, width, height)? {
+        let cache = cache.ok_or_else(|| RegionError::NotCached.to_string())?;
+        let lines = run_region(
+            args,
+            &scene,
+            &camera,
+            &settings,
+            (region, cache),
+            fingerprint,
+        )?;
+        print!("{lines}");
+        return write_stats(args, &(report + &lines));
+    }
+    if let Some(path) = requested_path(args, camera.pose)? {
+        let size = (width, height);
+        let lines = run_frames(args, &scene, &settings, size, (path, cache), fingerprint)?;
+        return write_stats(args, &(report + &lines));
+    }
     let progress = ProgressBars::default();
     let (output, cache) = render_with_cache(&scene, &camera, &settings, &progress, cache);
     if let (Some(path), Some(cache)) = (&args.cache_out, &cache) {
@@ -100,9 +125,14 @@ pub fn run(args: &Args) -> Result<(), String> {
     print!("{summary}");
     report.push_str(&summary);
     write_outputs(args, &camera, &output, &mut report)?;
-    std::fs::write(args.out.join("stats.txt"), &report)
-        .map_err(|e| format!("{}: {e}", args.out.display()))?;
-    Ok(())
+    write_stats(args, &report)
+}
+
+/// Writes `report` to `--out`/stats.txt.
+fn write_stats(args: &Args, report: &str) -> Result<(), String> {
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    std::fs::write(args.out.join("stats.txt"), report)
+        .map_err(|e| format!("{}: {e}", args.out.display()))
 }
 
 /// The cache the render starts from: empty, or `--cache-in`'s records (a missing file starts

@@ -34,9 +34,11 @@
 //! [`QueryReuse`]: irradiance_cache::QueryReuse
 
 mod cache;
+mod frames;
 mod output;
 mod passes;
 mod progress;
+mod region;
 mod renderer;
 mod settings;
 mod tiles;
@@ -48,8 +50,12 @@ use crate::scene::Scene;
 use renderer::Renderer;
 
 pub use cache::{build_cache, cache_fingerprint};
+pub use frames::{
+    CameraPath, Frame, FrameCache, FramesError, Prepass, read_camera_path, render_frames,
+};
 pub use output::{Features, RenderOutput, Timings};
 pub use progress::ProgressBars;
+pub use region::{Region, RegionError, RegionOutput, default_margin, render_region};
 pub use settings::{
     CacheSettings, IntegratorKind, RenderSettings, SECOND_PASS_MULTIPLIER, SKY_MIN_PIXELS,
     SecondPass, SecondarySettings,
