@@ -69,6 +69,20 @@ struct Run {
     indirect: Vec<Image>,
 }
 
+impl Run {
+    /// A run named `name` with nothing measured yet.
+    fn new(name: String, o: &Options) -> Self {
+        Run {
+            name,
+            hold_from: o.frames as usize,
+            time: Duration::ZERO,
+            added: Vec::new(),
+            full: Vec::new(),
+            indirect: Vec::new(),
+        }
+    }
+}
+
 fn ic_settings(o: &Options) -> RenderSettings {
     let mut s = RenderSettings::new(IntegratorKind::IrradianceCache);
     s.spp = 1;
@@ -91,14 +105,7 @@ fn is_reference_frame(o: &Options, k: usize, last: usize) -> bool {
 
 fn run_ic(scene: &Scene, path: &CameraPath, o: &Options, mode: FrameCache) -> Run {
     let last = path.poses.len() - 1;
-    let mut run = Run {
-        name: format!("{mode:?}"),
-        hold_from: o.frames as usize,
-        time: Duration::ZERO,
-        added: Vec::new(),
-        full: Vec::new(),
-        indirect: Vec::new(),
-    };
+    let mut run = Run::new(format!("{mode:?}"), o);
     let start = Instant::now();
     let mut frame_time = Duration::ZERO;
     let (prepass, _) = render_frames(
@@ -133,14 +140,7 @@ fn run_ic(scene: &Scene, path: &CameraPath, o: &Options, mode: FrameCache) -> Ru
 /// Path tracing at `spp`, every frame with its own seed.
 fn run_path(scene: &Scene, path: &CameraPath, o: &Options, spp: u32) -> Run {
     let last = path.poses.len() - 1;
-    let mut run = Run {
-        name: format!("path {spp} spp"),
-        hold_from: o.frames as usize,
-        time: Duration::ZERO,
-        added: Vec::new(),
-        full: Vec::new(),
-        indirect: Vec::new(),
-    };
+    let mut run = Run::new(format!("path {spp} spp"), o);
     let start = Instant::now();
     for (k, pose) in path.poses.iter().enumerate() {
         let out = render(

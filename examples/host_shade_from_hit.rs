@@ -12,28 +12,12 @@ pub mod host;
 
 use std::error::Error;
 use std::f32::consts::PI;
-use std::time::Instant;
 
 use host::{Camera, Hit, Rng};
 use irradiance_cache::glam::Vec3;
 
 fn main() -> Result<(), Box<dyn Error>> {
-    let (camera, spp) = (Camera::new(host::WIDTH, host::HEIGHT), host::SPP);
-    let start = Instant::now();
-    let (image, first_pass, image_pass) = render(&camera, spp, 0)?;
-    let mean = host::mean(&image);
-    println!("with the cache: mean {mean:.4} in {:.2?}", start.elapsed());
-    let start = Instant::now();
-    let (mean, error) = host::path_traced(&camera, spp);
-    println!(
-        "path traced: mean {mean:.4} ± {error:.4} in {:.2?}",
-        start.elapsed()
-    );
-    println!(
-        "first pass {first_pass:?}
-image pass {image_pass:?}"
-    );
-    Ok(())
+    host::compare_with_path_tracing(render)
 }
 
 // ---- The integration ----------------------------------------------------------------------

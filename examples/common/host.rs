@@ -301,3 +301,26 @@ pub fn mean(image: &[Vec3]) -> f64 {
         .sum::<f64>()
         / image.len() as f64
 }
+
+/// An example's `main`: its cached render (`render(camera, spp, seed)` → the image and the
+/// statistics of its two passes) beside the host's own path tracing, each timed.
+pub fn compare_with_path_tracing<S: std::fmt::Debug>(
+    render: impl FnOnce(&Camera, u32, u64) -> Result<(Vec<Vec3>, S, S), Box<dyn std::error::Error>>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (camera, spp) = (Camera::new(WIDTH, HEIGHT), SPP);
+    let start = std::time::Instant::now();
+    let (image, first_pass, image_pass) = render(&camera, spp, 0)?;
+    println!(
+        "with the cache: mean {:.4} in {:.2?}",
+        mean(&image),
+        start.elapsed()
+    );
+    let start = std::time::Instant::now();
+    let (path_mean, error) = path_traced(&camera, spp);
+    println!(
+        "path traced: mean {path_mean:.4} ± {error:.4} in {:.2?}",
+        start.elapsed()
+    );
+    println!("first pass {first_pass:?}\nimage pass {image_pass:?}");
+    Ok(())
+}

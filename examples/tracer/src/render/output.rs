@@ -65,6 +65,25 @@ pub struct RenderOutput {
 }
 
 impl RenderOutput {
+    /// A `width` × `height` output with black images and nothing counted yet, for the passes
+    /// to report into.
+    pub(super) fn empty(width: u32, height: u32, features: Features) -> Self {
+        Self {
+            image: Image::new(width, height),
+            indirect: Image::new(width, height),
+            timings: Timings::default(),
+            features,
+            record_pixels: Vec::new(),
+            records: Vec::new(),
+            first_pass_stats: None,
+            image_pass_stats: None,
+            reuse: (0, 0),
+            cache_errors: 0,
+            secondary_records: 0,
+            secondary_stats: None,
+        }
+    }
+
     /// Records per image pixel at the end of the render (the density a user pays for).
     pub fn records_per_pixel(&self) -> f64 {
         let pixels = (self.image.width as u64 * self.image.height as u64).max(1);

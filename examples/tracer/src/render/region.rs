@@ -13,9 +13,8 @@ use irradiance_cache::config::SpacingLimits;
 use irradiance_cache::{CacheMode, CacheStats, IrradianceCache};
 
 use super::renderer::Renderer;
-use super::{Features, IntegratorKind, RenderOutput, RenderSettings, Silent, Timings};
+use super::{IntegratorKind, RenderOutput, RenderSettings, Silent};
 use crate::camera::Camera;
-use crate::image::Image;
 use crate::scene::Scene;
 
 /// A rectangle of pixels, `x0 ≤ x < x1`, `y0 ≤ y < y1`.
@@ -222,7 +221,7 @@ pub fn render_region(
     let mut settings = *settings;
     settings.cache.secondary = None;
     let renderer = Renderer::new(scene, camera, &settings, cache);
-    let mut output = empty_output(renderer.features);
+    let mut output = RenderOutput::empty(0, 0, renderer.features);
     let start = Instant::now();
     let cache = renderer.cache();
     cache.set_mode(CacheMode::Fill);
@@ -237,22 +236,4 @@ pub fn render_region(
     };
     let cache = renderer.cache.expect("the ic integrator has a cache");
     Ok((region_output, cache))
-}
-
-/// A [`RenderOutput`] with no image, for the passes to report into.
-fn empty_output(features: Features) -> RenderOutput {
-    RenderOutput {
-        image: Image::new(0, 0),
-        indirect: Image::new(0, 0),
-        timings: Timings::default(),
-        features,
-        record_pixels: Vec::new(),
-        records: Vec::new(),
-        first_pass_stats: None,
-        image_pass_stats: None,
-        reuse: (0, 0),
-        cache_errors: 0,
-        secondary_records: 0,
-        secondary_stats: None,
-    }
 }

@@ -12,11 +12,9 @@ use irradiance_cache::{
 };
 
 use super::{
-    Features, IntegratorKind, Progress, RenderOutput, RenderSettings, SecondPass, Timings,
-    build_cache,
+    Features, IntegratorKind, Progress, RenderOutput, RenderSettings, SecondPass, build_cache,
 };
 use crate::camera::Camera;
-use crate::image::Image;
 use crate::integrator::{Integrator, Radiance, RecordCaster, SecondaryCache};
 use crate::ray::{Hit, Ray};
 use crate::sampling::Kronecker;
@@ -96,20 +94,7 @@ impl<'a> Renderer<'a> {
 
     pub(super) fn run(&self, progress: &dyn Progress) -> RenderOutput {
         let (w, h) = (self.camera.width, self.camera.height);
-        let mut output = RenderOutput {
-            image: Image::new(w, h),
-            indirect: Image::new(w, h),
-            timings: Timings::default(),
-            features: self.features,
-            record_pixels: Vec::new(),
-            records: Vec::new(),
-            first_pass_stats: None,
-            image_pass_stats: None,
-            reuse: (0, 0),
-            cache_errors: 0,
-            secondary_records: 0,
-            secondary_stats: None,
-        };
+        let mut output = RenderOutput::empty(w, h, self.features);
         let Some(cache) = &self.cache else {
             let start = Instant::now();
             self.tiles(&mut output, progress);
