@@ -101,10 +101,7 @@ impl Integrator<'_> {
     /// dome only if the records carry it). For where the cache must not insert.
     pub fn irradiance_by_paths(&self, hit: &Hit, paths: u32, time: f32, rng: &mut Pcg32) -> Vec3 {
         let frame = Frame::new(hit.shading_normal);
-        let sky = self.scene.lights.sky();
-        let dome = sky
-            .filter(|_| self.sky_in_cache)
-            .map_or(Vec3::ZERO, |s| s.radiance);
+        let dome = self.record_dome();
         let mut sum = Vec3::ZERO;
         for _ in 0..paths {
             let u = Vec2::new(rng.next_f32(), rng.next_f32());
@@ -112,15 +109,8 @@ impl Integrator<'_> {
             if direction.dot(hit.geometric_normal) <= 0.0 {
                 continue;
             }
-            let start = PathStart {
-                ray: self.scene.offset.spawn(hit, direction, time),
-                depth: 1,
-                throughput: Vec3::ONE,
-                bounce: None,
-                first_emission: false,
-                first_lobes: Lobes::ALL,
-                start_light_samples: 1,
-            };
+            let ray = self.scene.offset.spawn(hit, direction, time);
+            let start = PathStart::hemisphere(ray, Lobes::ALL, 1);
             sum += match self.trace(start, rng) {
                 (radiance, Some(_)) => radiance.total(),
                 (_, None) => dome,

@@ -139,6 +139,21 @@ struct PathStart {
 }
 
 impl PathStart {
+    /// A hemisphere ray `ray` from a record's (or a query's) point, shading its first hit
+    /// with `lobes` and `light_samples` light samples, without that hit's emission (the
+    /// point's direct light counts it).
+    fn hemisphere(ray: Ray, lobes: Lobes, light_samples: u32) -> Self {
+        PathStart {
+            ray,
+            depth: 1,
+            throughput: Vec3::ONE,
+            bounce: None,
+            first_emission: false,
+            first_lobes: lobes,
+            start_light_samples: light_samples,
+        }
+    }
+
     /// A path continuing from `hit` along a BSDF sample `s`, its first hit vertex `depth`;
     /// `per_receiver`: how the light samples at `hit` were selected ([`direct::Nee`]).
     fn continuation(
@@ -180,6 +195,15 @@ pub struct Integrator<'a> {
 }
 
 impl<'a> Integrator<'a> {
+    /// What a hemisphere ray that leaves the scene at once brings a record: the sky's dome
+    /// if the records carry it ([`Integrator::sky_in_cache`]), else nothing (the primary
+    /// hit's direct light counts the sky).
+    pub fn record_dome(&self) -> Vec3 {
+        let sky = self.scene.lights.sky();
+        sky.filter(|_| self.sky_in_cache)
+            .map_or(Vec3::ZERO, |s| s.radiance)
+    }
+
     /// An integrator with the given depth limits.
     pub fn new(scene: &'a Scene, max_depth: u32, rr_depth: u32) -> Self {
         Self {

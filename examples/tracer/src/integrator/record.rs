@@ -27,15 +27,9 @@ pub struct RecordCaster<'a> {
 }
 
 impl RecordCaster<'_> {
-    /// What a record ray that leaves the scene at once sees: the sky's dome if the records
-    /// carry it ([`Integrator::sky_in_cache`]), else nothing (the primary hit's direct light
-    /// counts the sky).
+    /// What a record ray that leaves the scene at once sees ([`Integrator::record_dome`]).
     fn escaped(&self) -> SampleResult {
-        let sky = self.integrator.scene.lights.sky();
-        let dome = sky
-            .filter(|_| self.integrator.sky_in_cache)
-            .map(|s| s.radiance);
-        SampleResult::escaped(dome.unwrap_or(Vec3::ZERO))
+        SampleResult::escaped(self.integrator.record_dome())
     }
 }
 
@@ -78,19 +72,13 @@ impl RayCaster for RecordCaster<'_> {
                 return result(&hit, radiance);
             }
         }
-        let start = PathStart {
-            ray: Ray::new(origin, ray.direction, 0.0),
-            depth: 1,
-            throughput: Vec3::ONE,
-            bounce: None,
-            first_emission: false,
-            first_lobes: if ray.diffuse_only {
-                Lobes::DIFFUSE
-            } else {
-                Lobes::ALL
-            },
-            start_light_samples: self.light_samples.max(1),
+        let lobes = if ray.diffuse_only {
+            Lobes::DIFFUSE
+        } else {
+            Lobes::ALL
         };
+        let traced = Ray::new(origin, ray.direction, 0.0);
+        let start = PathStart::hemisphere(traced, lobes, self.light_samples.max(1));
         match self.integrator.trace(start, &mut rng) {
             (_, None) => self.escaped(),
             (radiance, Some(hit)) => result(&hit, radiance.total()),

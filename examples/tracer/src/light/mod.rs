@@ -19,7 +19,6 @@
 pub mod groups;
 
 use irradiance_cache::glam::{Vec2, Vec3};
-use irradiance_cache::sampler::Pcg32;
 
 use groups::{EmitterGroup, GroupSelection, MAX_GROUPS};
 
@@ -203,8 +202,11 @@ impl Lights {
             }
         };
         let weights: Vec<f32> = emitters.iter().map(weight).collect();
-        let (mut groups, group_of) = groups::group(&emitters, &weights);
-        if selection != LightSelection::Receiver || groups.len() > MAX_GROUPS {
+        let (mut groups, group_of) = match selection {
+            LightSelection::Receiver => groups::group(&emitters, &weights),
+            LightSelection::Area | LightSelection::Power => (Vec::new(), Vec::new()),
+        };
+        if groups.len() > MAX_GROUPS {
             groups.clear();
         }
         // Sorted by group (stable: a single group keeps the scene's order).
@@ -220,18 +222,11 @@ impl Lights {
             order.iter().map(|&i| group_of[i]).collect()
         };
         let (group_ranges, in_group_pmf, in_group_cdf) = in_group(&groups, &group_of, &weights);
-        let total: f32 = weights.iter().sum();
-        let mut cdf = Vec::with_capacity(weights.len());
-        let pmf: Vec<f32> = weights.iter().map(|w| w / total).collect();
+        let (mut pmf, mut cdf) = (Vec::new(), Vec::new());
+        push_distribution(&weights, &mut pmf, &mut cdf);
         let mut slot = vec![u32::MAX; triangle_count];
-        let mut running = 0.0;
-        for (i, (e, p)) in emitters.iter().zip(&pmf).enumerate() {
-            running += p;
-            cdf.push(running);
+        for (i, e) in emitters.iter().enumerate() {
             slot[e.triangle as usize] = i as u32;
-        }
-        if let Some(last) = cdf.last_mut() {
-            *last = 1.0;
         }
         let sky = sky.filter(|s| !s.is_black());
         let sky_share = sky_share(sky.is_some(), !emitters.is_empty());
@@ -282,24 +277,6 @@ impl Lights {
         self.triangles.is_empty() && self.sky.is_none()
     }
 
-    /// Draws a light sample for a receiver at `position` with shading normal `normal`.
-    pub fn sample(&self, position: Vec3, normal: Vec3, rng: &mut Pcg32) -> Option<LightSample> {
-        let u = [
-            rng.next_f32(),
-            rng.next_f32(),
-            rng.next_f32(),
-            rng.next_f32(),
-        ];
-        self.sample_with(position, normal, u)
-    }
-
-    /// [`sample`](Self::sample) from four given uniform numbers: the sky or the triangles,
-    /// which triangle (or the sun or the dome), and two for the point — so that a sequence
-    /// of stratified or low-discrepancy points gives stratified light samples.
-    pub fn sample_with(&self, position: Vec3, normal: Vec3, u: [f32; 4]) -> Option<LightSample> {
-        self.at(position, normal).sample(u)
-    }
-
     /// The lights as a receiver at `position` with shading normal `normal` selects them:
     /// build it once for the light samples of one receiver.
     pub fn at(&self, position: Vec3, normal: Vec3) -> LightsAt<'_> {
@@ -319,14 +296,14 @@ impl Lights {
         }
     }
 
-    /// The solid-angle density with which [`sample`](Self::sample) would have produced the
+    /// The solid-angle density with which [`LightsAt::sample`] would have produced the
     /// point `point` on triangle `triangle` for a receiver at `position` with shading normal
     /// `normal`.
     pub fn triangle_pdf(&self, triangle: u32, position: Vec3, normal: Vec3, point: Vec3) -> f32 {
         self.at(position, normal).triangle_pdf(triangle, point)
     }
 
-    /// The solid-angle density with which [`sample`](Self::sample) would have produced the
+    /// The solid-angle density with which [`LightsAt::sample`] would have produced the
     /// sky direction `direction` for a receiver with normal `normal`.
     pub fn sky_pdf(&self, direction: Vec3, normal: Vec3) -> f32 {
         self.sky
@@ -356,7 +333,9 @@ pub struct LightsAt<'a> {
 }
 
 impl LightsAt<'_> {
-    /// A light sample from four uniform numbers (see [`Lights::sample_with`]).
+    /// A light sample from four uniform numbers: the sky or the triangles, which triangle (or
+    /// the sun or the dome), and two for the point — so that a sequence of stratified or
+    /// low-discrepancy points gives stratified light samples.
     pub fn sample(&self, u: [f32; 4]) -> Option<LightSample> {
         let lights = self.lights;
         let point_u = Vec2::new(u[2], u[3]);
@@ -461,18 +440,24 @@ fn in_group(
                 .iter()
                 .take_while(|&&x| x as usize == g)
                 .count();
-        let total: f32 = weights[start..end].iter().sum();
-        let mut running = 0.0;
-        for w in &weights[start..end] {
-            pmf.push(w / total);
-            running += w / total;
-            cdf.push(running);
-        }
-        if let Some(last) = cdf.last_mut() {
-            *last = 1.0;
-        }
+        push_distribution(&weights[start..end], &mut pmf, &mut cdf);
         ranges[g] = start as u32..end as u32;
         start = end;
     }
     (ranges, pmf, cdf)
+}
+
+/// Appends the probabilities of `weights` (normalised) to `pmf` and their running sums to
+/// `cdf`, the last of them exactly 1.
+fn push_distribution(weights: &[f32], pmf: &mut Vec<f32>, cdf: &mut Vec<f32>) {
+    let total: f32 = weights.iter().sum();
+    let mut running = 0.0;
+    for w in weights {
+        pmf.push(w / total);
+        running += w / total;
+        cdf.push(running);
+    }
+    if let Some(last) = cdf.last_mut().filter(|_| !weights.is_empty()) {
+        *last = 1.0;
+    }
 }

@@ -230,22 +230,12 @@ impl Renderer<'_> {
         rng: &mut Pcg32,
     ) -> Vec3 {
         let cache = self.cache();
-        let Worker { reuse, errors } = worker;
-        let mut compute = || {
+        self.reused(worker, query, || {
             let found = cache.lookup(query)?.map(|i| i.irradiance);
-            Ok(found.unwrap_or_else(|| {
+            Ok::<_, QueryError>(found.unwrap_or_else(|| {
                 self.integrator
                     .irradiance_by_paths(hit, EXTRA_SAMPLE_PATHS, time, rng)
             }))
-        };
-        let result: Result<Vec3, QueryError> = if self.features.query_reuse {
-            reuse.get_or_compute(query, &mut compute)
-        } else {
-            compute()
-        };
-        result.unwrap_or_else(|_| {
-            *errors += 1;
-            Vec3::ZERO
         })
     }
 
@@ -260,12 +250,22 @@ impl Renderer<'_> {
         for<'p> &'p P: HemisphereSampler,
     {
         let cache = self.cache();
-        let Worker { reuse, errors } = worker;
-        let compute = || {
+        self.reused(worker, query, || {
             cache
                 .get_or_insert_with_shared(query, samplers)
                 .map(|o| o.irradiance())
-        };
+        })
+    }
+
+    /// `compute`'s irradiance at a query, through the worker's last-query reuse when
+    /// enabled; a failed computation counts as an error and gives black.
+    fn reused<E>(
+        &self,
+        worker: &mut Worker,
+        query: &QueryPoint,
+        compute: impl FnOnce() -> Result<Vec3, E>,
+    ) -> Vec3 {
+        let Worker { reuse, errors } = worker;
         let result = if self.features.query_reuse {
             reuse.get_or_compute(query, compute)
         } else {
